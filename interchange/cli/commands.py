@@ -1,0 +1,156 @@
+"""Handlers of the wire-format commands: validate, canonicalize, schema, examples, version."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+from importlib import metadata, resources
+from pathlib import Path
+from typing import Any
+
+from interchange import canonical_json, wire
+from interchange._version import __version__
+from interchange.atomic_io import atomic_write_bytes
+from interchange.errors import (DocumentError, InterchangeError, JsonSyntaxError,
+                                UnknownWireVersionError, UsageError)
+from interchange.jsonio import read_json_file
+from interchange.lint import Finding, lint, sort_findings
+from interchange.lint.findings import from_violation
+
+__all__ = ["cmd_validate", "cmd_canonicalize", "cmd_schema", "cmd_examples", "cmd_version",
+           "validate_file"]
+
+
+def _emit_json(value: Any) -> None:
+    sys.stdout.write(canonical_json.dumps(value))
+
+
+def validate_file(path: str) -> dict[str, Any]:
+    """Validation result of one file as the JSON object ``validate --format json`` prints."""
+    version: str | None = None
+    try:
+        data = read_json_file(path)
+        if isinstance(data, dict) and isinstance(data.get("wire_version"), str):
+            version = data["wire_version"]
+        model = wire.from_json(data, path)
+        findings = lint(model, data)
+    except DocumentError as exc:
+        findings = [from_violation(v) for v in exc.violations]
+    except JsonSyntaxError as exc:
+        findings = [Finding("JSON_SYNTAX", "error", "", f"line {exc.line}, column {exc.column}: "
+                            f"{exc.reason}", category="schema")]
+    except UnknownWireVersionError as exc:
+        findings = [Finding("WIRE_VERSION", "error", "/wire_version",
+                            f"unknown wire version {exc.found!r}; supported: "
+                            + ", ".join(exc.supported), category="schema")]
+    except InterchangeError as exc:  # unreadable file
+        findings = [Finding("FILE_UNREADABLE", "error", "", str(exc), category="schema")]
+    findings = sort_findings(findings)
+    return {"file": path, "wire_version": version,
+            "valid": not any(f.severity == "error" for f in findings),
+            "findings": [f.to_json() for f in findings]}
+
+
+def _text_report(result: dict[str, Any]) -> str:
+    counts = {s: sum(f["severity"] == s for f in result["findings"])
+              for s in ("error", "warning", "info")}
+    status = "valid" if result["valid"] else "INVALID"
+    head = (f"{result['file']}: {result['wire_version'] or '(unknown format)'}: {status} "
+            f"({counts['error']} error(s), {counts['warning']} warning(s), {counts['info']} info)")
+    lines = [head]
+    for f in result["findings"]:
+        where = f["pointer"] or "/"
+        lines.append(f"  {f['severity']:<7} {f['code']:<28} {where}")
+        lines.append(f"          {f['message']}")
+    return "\n".join(lines) + "\n"
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    results = [validate_file(p) for p in args.files]
+    if args.format == "json":
+        _emit_json(results[0] if len(results) == 1 else results)
+    else:
+        for r in results:
+            sys.stdout.write(_text_report(r))
+    return 0 if all(r["valid"] for r in results) else 1
+
+
+def cmd_canonicalize(args: argparse.Namespace) -> int:
+    model = wire.load(args.input)
+    data = wire.dump_bytes(model)
+    if args.output:
+        target = Path(args.output)
+        if not target.parent.is_dir():
+            raise UsageError(f"{target}: output directory {target.parent} does not exist")
+        atomic_write_bytes(target, data)
+    else:
+        sys.stdout.buffer.write(data)
+        sys.stdout.flush()
+    return 0
+
+
+def cmd_schema(args: argparse.Namespace) -> int:
+    if args.name == "list":
+        for f in wire.FORMATS.values():
+            print(f"{f.wire_version}\t{f.short_name}")
+        return 0
+    fmt = wire.resolve_format(args.name)
+    if fmt is None:
+        names = ", ".join(f"{f.wire_version} ({f.short_name})" for f in wire.FORMATS.values())
+        raise UsageError(f"unknown schema {args.name!r}; known: {names}")
+    _emit_json(fmt.schema())
+    return 0
+
+
+def _examples() -> list[tuple[str, bytes]]:
+    root = resources.files("interchange.examples")
+    return sorted((p.name, p.read_bytes()) for p in root.iterdir() if p.name.endswith(".json"))
+
+
+def cmd_examples(args: argparse.Namespace) -> int:
+    examples = _examples()
+    listing = []
+    for name, raw in examples:
+        version = json.loads(raw.decode("utf-8")).get("wire_version")
+        listing.append({"name": name, "wire_version": version})
+    if args.copy:
+        target = Path(args.copy)
+        if target.exists() and not target.is_dir():
+            raise UsageError(f"{target}: exists and is not a directory")
+        clashes = [n for n, _ in examples if (target / n).exists()]
+        if clashes and not args.force:
+            raise UsageError(f"{target}: would overwrite {', '.join(clashes)} (use --force)")
+        target.mkdir(parents=True, exist_ok=True)
+        for name, raw in examples:
+            atomic_write_bytes(target / name, raw)
+        for item in listing:
+            item["path"] = str(target / item["name"])
+    if args.format == "json":
+        _emit_json(listing)
+    else:
+        for item in listing:
+            print(f"{item.get('path', item['name'])}\t{item['wire_version']}")
+    return 0
+
+
+def _dist_version(name: str) -> str | None:
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return None
+
+
+def cmd_version(args: argparse.Namespace) -> int:
+    info = {"interchange": __version__, "python": platform.python_version(),
+            "numpy": _dist_version("numpy"), "jsonschema": _dist_version("jsonschema"),
+            "wire_versions": list(wire.SUPPORTED_VERSIONS)}
+    if args.format == "json":
+        _emit_json(info)
+    else:
+        print(f"interchange {__version__}")
+        for key in ("python", "numpy", "jsonschema"):
+            print(f"  {key} {info[key]}")
+        print("  wire versions: " + ", ".join(info["wire_versions"]))
+    return 0

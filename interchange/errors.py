@@ -1,0 +1,90 @@
+"""The project's exceptions: one base class whose subclasses build messages from fields.
+
+Every error a user can cause (a bad document, an unknown wire version, a bad option) is an
+:class:`InterchangeError`; the CLI prints its message and exits non-zero without a traceback.
+Anything else escaping the CLI is a bug in this project.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+__all__ = [
+    "InterchangeError",
+    "DocumentError",
+    "JsonSyntaxError",
+    "UnknownWireVersionError",
+    "UsageError",
+    "Violation",
+]
+
+
+def _short_repr(value: Any, limit: int = 80) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+class InterchangeError(Exception):
+    """Base class of every error this project raises on purpose."""
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One broken constraint: where (JSON pointer), which constraint, and the value found."""
+
+    pointer: str
+    constraint: str
+    value: Any
+
+    def describe(self) -> str:
+        where = self.pointer or "/"
+        return f"at {where}: {self.constraint} (found {_short_repr(self.value)})"
+
+
+class DocumentError(InterchangeError):
+    """A document breaks its wire format: names the file, the pointer, the constraint, the value.
+
+    ``violations`` lists every broken constraint found (at least one); the message shows the
+    first few.
+    """
+
+    def __init__(self, file: str, violations: list[Violation], shown: int = 5) -> None:
+        if not violations:
+            raise ValueError("DocumentError needs at least one violation")
+        self.file = file
+        self.violations = list(violations)
+        lines = [f"{file}: invalid document ({len(violations)} problem(s))"]
+        lines += [f"  {v.describe()}" for v in violations[:shown]]
+        if len(violations) > shown:
+            lines.append(f"  ... and {len(violations) - shown} more")
+        super().__init__("\n".join(lines))
+
+    @property
+    def pointer(self) -> str:
+        """Pointer of the first violation (the one a user should fix first)."""
+        return self.violations[0].pointer
+
+
+class JsonSyntaxError(InterchangeError):
+    """The file is not JSON (or uses JSON extensions such as NaN); reports line and column."""
+
+    def __init__(self, file: str, line: int, column: int, reason: str) -> None:
+        self.file, self.line, self.column, self.reason = file, line, column, reason
+        super().__init__(f"{file}:{line}:{column}: malformed JSON: {reason}")
+
+
+class UnknownWireVersionError(InterchangeError):
+    """The document's ``wire_version`` is missing or not one this version supports."""
+
+    def __init__(self, file: str, found: Any, supported: list[str]) -> None:
+        self.file, self.found, self.supported = file, found, list(supported)
+        listing = ", ".join(supported)
+        super().__init__(
+            f"{file}: at /wire_version: unknown wire version {_short_repr(found)}; "
+            f"supported: {listing}"
+        )
+
+
+class UsageError(InterchangeError):
+    """A command-line or API argument is wrong (exit status 2 in the CLI)."""

@@ -1,0 +1,124 @@
+"""The wire formats: registry, loading (parse → validate → typed model) and canonical dumping.
+
+``load(path)`` returns the typed model of whichever supported format the file declares in
+``wire_version``; every failure is an :class:`~interchange.errors.InterchangeError` naming the
+file, the JSON pointer, the constraint and the value. ``dump_bytes(model)`` is canonical: the
+same model gives the same bytes in any process (see :mod:`interchange.canonical_json`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Union
+
+from interchange import canonical_json
+from interchange.atomic_io import atomic_write_bytes
+from interchange.errors import DocumentError, UnknownWireVersionError, Violation
+from interchange.jsonio import parse_json, read_json_file
+from interchange.models import DeliveryTrajectory, FittingDocument, FittingReport
+from interchange.models._mapping import from_wire, to_wire
+from interchange.validation import SCHEMA_FILES, schema_for, schema_violations, semantic_violations
+
+__all__ = ["WireFormat", "FORMATS", "SUPPORTED_VERSIONS", "Document", "load", "loads",
+           "from_json", "to_json", "dump_bytes", "dump_text", "write", "resolve_format",
+           "check", "detect_wire_version"]
+
+Document = Union[FittingDocument, DeliveryTrajectory, FittingReport]
+
+
+@dataclass(frozen=True)
+class WireFormat:
+    """One wire format: its version string, short name, schema file and typed model."""
+
+    wire_version: str
+    short_name: str
+    model: type
+
+    @property
+    def schema_file(self) -> str:
+        return SCHEMA_FILES[self.wire_version]
+
+    def schema(self) -> dict[str, Any]:
+        return schema_for(self.wire_version)
+
+
+FORMATS: dict[str, WireFormat] = {
+    f.wire_version: f
+    for f in (
+        WireFormat("golf-club/fitting-document/v1", "fitting-document", FittingDocument),
+        WireFormat("swing-sim/delivery-trajectory/v1", "delivery-trajectory", DeliveryTrajectory),
+        WireFormat("golf-club/fitting-report/v1", "fitting-report", FittingReport),
+    )
+}
+SUPPORTED_VERSIONS: list[str] = list(FORMATS)
+
+
+def resolve_format(name: str) -> WireFormat | None:
+    """A format by wire version (``golf-club/fitting-document/v1``) or short name."""
+    if name in FORMATS:
+        return FORMATS[name]
+    for f in FORMATS.values():
+        if name in (f.short_name, f"{f.short_name}/v1", f.schema_file):
+            return f
+    return None
+
+
+def detect_wire_version(data: Any, source: str) -> WireFormat:
+    """The format a parsed document declares; raises for a missing or unknown version."""
+    found = data.get("wire_version") if isinstance(data, dict) else None
+    if not isinstance(data, dict):
+        raise DocumentError(source, [Violation("", "document must be a JSON object", data)])
+    if found not in FORMATS:
+        raise UnknownWireVersionError(source, found, SUPPORTED_VERSIONS)
+    return FORMATS[found]
+
+
+def check(data: Any, source: str) -> WireFormat:
+    """Validate parsed JSON against its declared format (schema, then cross-field rules)."""
+    fmt = detect_wire_version(data, source)
+    violations = schema_violations(data, fmt.wire_version)
+    if not violations:
+        violations = semantic_violations(data, fmt.wire_version)
+    if violations:
+        raise DocumentError(source, violations)
+    return fmt
+
+
+def from_json(data: Any, source: str = "<data>") -> Document:
+    """Typed model of parsed JSON data, after full validation."""
+    fmt = check(data, source)
+    return from_wire(fmt.model, data)
+
+
+def loads(text: str, source: str = "<string>") -> Document:
+    """Typed model of a JSON text."""
+    return from_json(parse_json(text, source), source)
+
+
+def load(path: str | Path) -> Document:
+    """Typed model of a JSON file."""
+    return from_json(read_json_file(path), str(path))
+
+
+def to_json(model: Document) -> dict[str, Any]:
+    """Wire object of a typed model: ``$schema`` first, then fields in format order."""
+    data = to_wire(model)
+    if "$schema" in data:
+        data = {"$schema": data.pop("$schema"), **data}
+    return data
+
+
+def dump_text(model: Document) -> str:
+    """Canonical JSON text of a typed model."""
+    return canonical_json.dumps(to_json(model))
+
+
+def dump_bytes(model: Document) -> bytes:
+    """Canonical UTF-8 bytes of a typed model."""
+    return dump_text(model).encode("utf-8")
+
+
+def write(model: Document, path: str | Path) -> Path:
+    """Write a typed model's canonical form to ``path`` atomically."""
+    return atomic_write_bytes(path, dump_bytes(model))

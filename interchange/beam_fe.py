@@ -182,7 +182,11 @@ def static_tip_load(model: BeamModel, n_elements: int, force_in_butt_n=(0.0, 0.0
 def modes(model: BeamModel, n_elements: int, count: int = 6) -> list[Mode]:
     """Lowest ``count`` modes, from the generalized symmetric eigenproblem K φ = ω² M φ."""
     k, m, _ = assemble(model, n_elements)
-    chol = np.linalg.cholesky(m)
+    try:
+        chol = np.linalg.cholesky(m)
+    except np.linalg.LinAlgError:
+        raise ValueError("mass matrix is not positive definite (is the tip body's inertia "
+                         "physical?)") from None
     inv = np.linalg.inv(chol)
     a = inv @ k @ inv.T
     a = 0.5 * (a + a.T)

@@ -20,8 +20,8 @@ class Unit:
     """A wire unit: ``si = wire * factor``. ``symbol`` is the wire unit, ``si_symbol`` SI's.
 
     Where the factor is the reciprocal of an exact number (1/1000 for mm → m), ``divisor`` holds
-    that number and the conversion divides, which is correctly rounded (38.2 mm → 0.0382 m
-    rather than 0.038200000000000005 m).
+    that number and the conversion divides: one correctly rounded operation instead of two
+    roundings (5410 g·cm² → 0.000541 kg·m² rather than 0.0005409999999999999 kg·m²).
     """
 
     symbol: str

@@ -175,5 +175,12 @@ def _rules(doc: FittingDocument) -> list[Finding]:
 def lint_fitting_document(doc: FittingDocument) -> list[Finding]:
     """Every physical-consistency and equipment-rule finding for ``doc``."""
     profile = ShaftProfile.from_shaft(doc.shaft)
-    return (_inertia(doc) + _shaft_mass(doc, profile) + _balance_point(doc, profile)
-            + _frequency(doc) + _cg_envelope(doc) + _shaft_axis_distance(doc) + _rules(doc))
+    inertia = _inertia(doc)
+    if any(f.severity == "error" for f in inertia):
+        frequency = [Finding("FREQUENCY_NOT_COMPUTED", "info", "/shaft/frequency_cpm",
+                             "the first bending frequency was not predicted: the head's inertia "
+                             "tensor is not physical, so the assembled club has no mass matrix")]
+    else:
+        frequency = _frequency(doc)
+    return (inertia + _shaft_mass(doc, profile) + _balance_point(doc, profile) + frequency
+            + _cg_envelope(doc) + _shaft_axis_distance(doc) + _rules(doc))

@@ -1,0 +1,104 @@
+"""Shared fixtures: the bundled examples, a JSON-pointer editor and a crafted-club builder."""
+
+from __future__ import annotations
+
+import copy
+import json
+from importlib import resources
+from typing import Any
+
+import pytest
+
+EXAMPLE_NAMES = {
+    "golf-club/fitting-document/v1": "fitting-document.json",
+    "swing-sim/delivery-trajectory/v1": "delivery-trajectory.json",
+    "golf-club/fitting-report/v1": "fitting-report.json",
+}
+
+
+def example_json(wire_version: str) -> dict[str, Any]:
+    raw = resources.files("interchange.examples").joinpath(EXAMPLE_NAMES[wire_version]).read_text("utf-8")
+    return json.loads(raw)
+
+
+def _tokens(pointer: str) -> list[str]:
+    return [t.replace("~1", "/").replace("~0", "~") for t in pointer.split("/")[1:]]
+
+
+def _container(doc: Any, tokens: list[str]) -> Any:
+    for t in tokens:
+        doc = doc[int(t)] if isinstance(doc, list) else doc[t]
+    return doc
+
+
+def set_at(doc: Any, pointer: str, value: Any) -> Any:
+    """Copy of ``doc`` with the value at ``pointer`` replaced (or added; ``-`` appends)."""
+    doc = copy.deepcopy(doc)
+    tokens = _tokens(pointer)
+    parent = _container(doc, tokens[:-1])
+    key = tokens[-1]
+    if isinstance(parent, list):
+        if key == "-" or int(key) == len(parent):
+            parent.append(value)
+        else:
+            parent[int(key)] = value
+    else:
+        parent[key] = value
+    return doc
+
+
+def delete_at(doc: Any, pointer: str) -> Any:
+    """Copy of ``doc`` without the member at ``pointer``."""
+    doc = copy.deepcopy(doc)
+    tokens = _tokens(pointer)
+    parent = _container(doc, tokens[:-1])
+    key = tokens[-1]
+    if isinstance(parent, list):
+        del parent[int(key)]
+    else:
+        del parent[key]
+    return doc
+
+
+def crafted_club(*, length_mm: float = 1000.0, lam_g_m: tuple[float, float] = (50.0, 50.0),
+                 ei_nm2: float = 30.0, gj_nm2: float = 12.0, head_mass_g: float = 200.0,
+                 cg_mm: tuple[float, float, float] = (0.0, 0.0, 0.0),
+                 inertia_g_cm2: tuple[float, ...] = (1e-3, 1e-3, 1e-3, 0.0, 0.0, 0.0),
+                 lie_deg: float = 60.0, grip_g: float = 1e-6, grip_mm: float = 1.0,
+                 frequency_cpm: float = 200.0, club_type: str = "driver",
+                 handedness: str = "right") -> dict[str, Any]:
+    """A fitting document whose physics has closed-form answers (uniform or linear λ)."""
+    ixx, iyy, izz, ixy, ixz, iyz = inertia_g_cm2
+    l0, l1 = lam_g_m
+    mass = 0.5 * (l0 + l1) * length_mm / 1000.0
+    return {
+        "wire_version": "golf-club/fitting-document/v1",
+        "metadata": {"manufacturer": "Test", "model_name": "Crafted", "club_type": club_type,
+                     "handedness": handedness},
+        "head": {"mass_grams": head_mass_g, "volume_cc": 400.0,
+                 "cg_offset_hosel_mm": {"x_face_normal": cg_mm[0], "y_heel_toe": cg_mm[1],
+                                        "z_sole_crown": cg_mm[2]},
+                 "inertia_tensor_cg_g_cm2": {"Ixx_sole_crown": ixx, "Iyy_heel_toe": iyy,
+                                             "Izz_face_normal": izz, "Ixy": ixy, "Ixz": ixz,
+                                             "Iyz": iyz},
+                 "nominal_loft_deg": 10.0, "nominal_lie_deg": lie_deg,
+                 "face_progression_mm": 0.0, "bulge_radius_inch": 12.0,
+                 "roll_radius_inch": 10.0, "coefficient_of_restitution": 0.8},
+        "shaft": {"model_name": "Uniform", "total_length_mm": length_mm,
+                  "raw_mass_grams": mass * 1.1, "cut_mass_grams": mass,
+                  "balance_point_from_butt_mm": length_mm * (l0 + 2 * l1) / (3 * (l0 + l1)),
+                  "ei_profile_samples": [
+                      {"station_from_butt_mm": 0.0, "ei_nm2": ei_nm2, "gj_nm2": gj_nm2,
+                       "linear_mass_g_m": l0},
+                      {"station_from_butt_mm": length_mm, "ei_nm2": ei_nm2, "gj_nm2": gj_nm2,
+                       "linear_mass_g_m": l1}],
+                  "frequency_cpm": frequency_cpm},
+        "hosel_adapter": {"setting_id": "STD", "loft_delta_deg": 0.0, "lie_delta_deg": 0.0,
+                          "face_angle_delta_deg": 0.0},
+        "grip": {"model_name": "Test", "mass_grams": grip_g, "length_mm": grip_mm},
+    }
+
+
+@pytest.fixture
+def fitting_example() -> dict[str, Any]:
+    return example_json("golf-club/fitting-document/v1")

@@ -180,18 +180,22 @@ def static_tip_load(model: BeamModel, n_elements: int, force_in_butt_n=(0.0, 0.0
 
 
 def modes(model: BeamModel, n_elements: int, count: int = 6) -> list[Mode]:
-    """Lowest ``count`` modes, from the generalized symmetric eigenproblem K φ = ω² M φ."""
+    """Lowest ``count`` modes of K φ = ω² M φ, mass-normalised (φᵀ M φ = 1)."""
     k, m, _ = assemble(model, n_elements)
-    try:
-        chol = np.linalg.cholesky(m)
-    except np.linalg.LinAlgError:
+    # Flexibility form: with K = R Rᵀ (K is positive definite once clamped), the lowest modes
+    # are the *largest* eigenvalues μ = 1/ω² of B = R⁻¹ M R⁻ᵀ, which a symmetric eigensolver
+    # gets to full relative accuracy. (Reducing to L⁻¹ K L⁻ᵀ instead puts the wanted modes at
+    # the bottom of a spectrum ~1e9 wide, where near-equal bending pairs lose ~1e-4.)
+    r = np.linalg.cholesky(k)
+    b = np.linalg.solve(r, np.linalg.solve(r, m).T).T
+    b = 0.5 * (b + b.T)
+    mu, vectors = np.linalg.eigh(b)
+    mu, vectors = mu[::-1], vectors[:, ::-1]
+    if mu[-1] < -1e-12 * mu[0]:
         raise ValueError("mass matrix is not positive definite (is the tip body's inertia "
-                         "physical?)") from None
-    inv = np.linalg.inv(chol)
-    a = inv @ k @ inv.T
-    a = 0.5 * (a + a.T)
-    eigenvalues, vectors = np.linalg.eigh(a)
-    shapes = inv.T @ vectors
+                         "physical?)")
+    eigenvalues = 1.0 / np.maximum(mu, np.finfo(float).tiny)
+    shapes = np.linalg.solve(r.T, vectors) / np.sqrt(np.maximum(mu, np.finfo(float).tiny))
     n_nodes = k.shape[0] // DOFS_PER_NODE
     groups = {"bending_x": (_UX, _RY), "bending_y": (_UY, _RX), "torsion": (_RZ,)}
     out: list[Mode] = []

@@ -96,3 +96,12 @@ def test_right_and_left_handed_clubs_deflect_as_mirror_images():
     fr = [m.frequency_hz for m in modes(right, 20, 6)]
     fl = [m.frequency_hz for m in modes(left, 20, 6)]
     np.testing.assert_allclose(fl, fr, rtol=1e-10)
+
+
+def test_example_club_modes_converge_and_stay_accurate_at_high_n():
+    """Near-equal bending pairs must not be mis-split by round-off as N grows (flexibility form)."""
+    model = club_beam_model(wire.from_json(example_json("golf-club/fitting-document/v1")))
+    f80 = [m.frequency_hz for m in modes(model, 80, 3)]
+    f320 = [m.frequency_hz for m in modes(model, 320, 3)]
+    np.testing.assert_allclose(f320[:2], f80[:2], rtol=1e-6)
+    assert abs(f320[2] - f80[2]) / f80[2] < 2e-5  # torsion (linear elements) converges as 1/N²

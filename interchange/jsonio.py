@@ -92,6 +92,7 @@ def read_json_file(path: str | Path) -> Any:
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise JsonSyntaxError(str(path), *_position(raw[: exc.start].decode("utf-8", "replace"),
-                                                    exc.start), "file is not valid UTF-8") from None
+        prefix = raw[: exc.start].decode("utf-8", "replace")
+        raise JsonSyntaxError(str(path), *_position(prefix, len(prefix)),
+                              f"file is not valid UTF-8 (byte {exc.start})") from None
     return parse_json(text, str(path))

@@ -2,8 +2,9 @@
 
 The wire formats use mm, g, g·cm², degrees, inches, cc, cpm and rpm; everything inside the
 project is SI. A :class:`Unit` converts a wire value to SI by one multiplication, and back to the
-*shortest* decimal whose conversion gives the same SI float, so that
-``to_si(to_wire(x)) == x`` holds bit for bit and load → dump → load is the identity.
+*shortest* decimal whose conversion gives the same SI float. For every SI value that came from
+a wire value, ``to_si(to_wire(x)) == x`` holds bit for bit, so load → dump → load is the
+identity; an arbitrary SI float (a simulation result) round-trips to within one ulp.
 """
 
 from __future__ import annotations

@@ -189,3 +189,12 @@ def test_console_script_prints_no_traceback(tmp_path):
     assert proc.returncode == 1
     assert "Traceback" not in proc.stderr
     assert "unknown wire version 3" in proc.stderr and str(bad) in proc.stderr
+
+
+def test_invalid_utf8_reports_line_and_column(tmp_path):
+    path = tmp_path / "latin1.json"
+    path.write_bytes(b'{\n  "name": "caf\xe9"\n}')
+    with pytest.raises(JsonSyntaxError) as info:
+        wire.load(path)
+    assert (info.value.line, info.value.column) == (2, 15)  # the 'é' after '  "name": "caf'
+    assert "not valid UTF-8" in str(info.value)

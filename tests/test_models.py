@@ -112,7 +112,7 @@ def test_number_format_round_trips(x):
 
 
 @given(st.sampled_from(UNITS), st.floats(-1e9, 1e9, allow_nan=False))
-def test_unit_round_trip_is_exact(unit, si_value):
+def test_arbitrary_si_values_round_trip_within_an_ulp(unit, si_value):
     wire_value = unit.to_wire(si_value)
     assert unit.to_si(wire_value) == pytest.approx(si_value, rel=1e-15, abs=1e-300)
 

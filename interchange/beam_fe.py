@@ -99,7 +99,7 @@ class Mode:
 def _sub_intervals(a: float, b: float, breaks: np.ndarray) -> list[tuple[float, float]]:
     inner = breaks[(breaks > a) & (breaks < b)]
     points = np.concatenate([[a], inner, [b]])
-    return list(zip(points[:-1], points[1:]))
+    return list(zip(points[:-1], points[1:], strict=True))
 
 
 def _element_matrices(model: BeamModel, a: float, b: float, breaks: np.ndarray):

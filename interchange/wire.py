@@ -66,9 +66,9 @@ def resolve_format(name: str) -> WireFormat | None:
 
 def detect_wire_version(data: Any, source: str) -> WireFormat:
     """The format a parsed document declares; raises for a missing or unknown version."""
-    found = data.get("wire_version") if isinstance(data, dict) else None
     if not isinstance(data, dict):
         raise DocumentError(source, [Violation("", "document must be a JSON object", data)])
+    found = data.get("wire_version")
     if found not in FORMATS:
         raise UnknownWireVersionError(source, found, SUPPORTED_VERSIONS)
     return FORMATS[found]

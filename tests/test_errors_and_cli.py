@@ -13,7 +13,7 @@ import pytest
 from interchange import atomic_io, wire
 from interchange.cli import main
 from interchange.errors import DocumentError, JsonSyntaxError, UnknownWireVersionError
-from tests.conftest import example_json, set_at
+from tests.conftest import set_at
 
 GOLDEN = Path(__file__).parent / "golden"
 FD = "golf-club/fitting-document/v1"

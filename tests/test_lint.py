@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest
@@ -194,4 +193,4 @@ def test_trajectory_without_impact_sample():
     assert "NO_IMPACT_SAMPLE" not in findings(traj)
     f = one(set_at(traj, "/trajectory_samples/1/time_seconds", 0.001), "NO_IMPACT_SAMPLE")
     assert f.severity == "warning" and f.measured == 0.001
-    assert math.isclose(one(traj, "CLUBHEAD_FRAME_STATEMENT").severity == "info", True)
+    assert one(traj, "CLUBHEAD_FRAME_STATEMENT").severity == "info"

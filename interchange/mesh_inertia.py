@@ -44,6 +44,10 @@ def inertia_about_point(mass_kg: float, inertia_cg: ArrayLike, cg: ArrayLike,
     return np.asarray(inertia_cg, float) + mass_kg * (float(d @ d) * np.eye(3) - np.outer(d, d))
 
 
+#: Faces integrated per block: bounds the temporaries to a few MB whatever the mesh size.
+CHUNK_FACES = 1 << 16
+
+
 def mesh_mass_properties(vertices: ArrayLike, faces: ArrayLike,
                          density_kg_m3: float = 1.0) -> MassProperties:
     """Exact volume, mass, CG and inertia about the CG of a closed triangle mesh.
@@ -51,23 +55,35 @@ def mesh_mass_properties(vertices: ArrayLike, faces: ArrayLike,
     ``vertices`` (n, 3) float, ``faces`` (m, 3) int, counter-clockwise seen from outside
     (outward normals). Inward winding gives a negative volume, returned as such so that the
     caller can refuse it or flip it; a cavity is a separate inward-facing mesh or a part with
-    negative density.
+    negative density. Faces are integrated in blocks of :data:`CHUNK_FACES`, so memory beyond
+    the input arrays stays bounded; the result is deterministic for given inputs.
     """
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces, dtype=np.intp)
     if v.ndim != 2 or v.shape[1] != 3 or f.ndim != 2 or f.shape[1] != 3:
         raise ValueError(f"vertices must be (n, 3) and faces (m, 3); got {v.shape}, {f.shape}")
+    if len(f) == 0 or len(v) == 0:
+        raise ValueError("an empty mesh has no mass properties")
     origin = v.mean(axis=0)
-    local = v - origin
-    a, b, c = local[f[:, 0]], local[f[:, 1]], local[f[:, 2]]
-    det = np.einsum("ij,ij->i", a, np.cross(b, c))
-    volume = float(det.sum()) / 6.0
-    s = a + b + c
-    first = (det @ s) / 24.0
-    second = (np.einsum("i,ij,ik->jk", det, a, a) + np.einsum("i,ij,ik->jk", det, b, b)
-              + np.einsum("i,ij,ik->jk", det, c, c) + np.einsum("i,ij,ik->jk", det, s, s)) / 120.0
-    cg_local = first / volume
-    covariance_cg = second - volume * np.outer(cg_local, cg_local)  # ∫ (x − cg)(x − cg)ᵀ dV
+    six_volume = 0.0
+    first = np.zeros(3)    # 24 ∫ x dV
+    second = np.zeros((3, 3))  # 120 ∫ x xᵀ dV
+    for start in range(0, len(f), CHUNK_FACES):
+        block = f[start:start + CHUNK_FACES]
+        a = v[block[:, 0]] - origin
+        b = v[block[:, 1]] - origin
+        c = v[block[:, 2]] - origin
+        det = np.einsum("ij,ij->i", a, np.cross(b, c))
+        s = a + b + c
+        six_volume += float(det.sum())
+        first += det @ s
+        for p in (a, b, c, s):
+            second += (p * det[:, None]).T @ p
+    volume = six_volume / 6.0
+    if volume == 0.0:
+        raise ValueError("the mesh encloses no volume")
+    cg_local = first / 24.0 / volume
+    covariance_cg = second / 120.0 - volume * np.outer(cg_local, cg_local)  # ∫(x−cg)(x−cg)ᵀ dV
     inertia_cg = density_kg_m3 * (np.trace(covariance_cg) * np.eye(3) - covariance_cg)
     return MassProperties(volume_m3=volume, mass_kg=density_kg_m3 * volume,
                           cg_m=origin + cg_local, inertia_cg_kg_m2=0.5 * (inertia_cg + inertia_cg.T))

@@ -32,6 +32,7 @@ SCHEMA_FILES: dict[str, str] = {
     "golf-club/fitting-document/v1": "fitting-document.v1.schema.json",
     "swing-sim/delivery-trajectory/v1": "delivery-trajectory.v1.schema.json",
     "golf-club/fitting-report/v1": "fitting-report.v1.schema.json",
+    "interchange/head-manifest/v1": "head-manifest.v1.schema.json",
 }
 
 

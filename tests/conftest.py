@@ -102,3 +102,21 @@ def crafted_club(*, length_mm: float = 1000.0, lam_g_m: tuple[float, float] = (5
 @pytest.fixture
 def fitting_example() -> dict[str, Any]:
     return example_json("golf-club/fitting-document/v1")
+
+
+def require_module(name: str):
+    """Import an optional dependency, or skip; fail instead when the run requires it.
+
+    ``INTERCHANGE_REQUIRE=mujoco,pydrake`` (set by ``.ci/run``) turns a missing module into a
+    failure, so that engine comparisons cannot silently disappear from CI.
+    """
+    import importlib
+    import os
+
+    required = {m.strip() for m in os.environ.get("INTERCHANGE_REQUIRE", "").split(",") if m}
+    try:
+        return importlib.import_module(name)
+    except ImportError as exc:
+        if name.split(".")[0] in required:
+            pytest.fail(f"{name} is required in this run (INTERCHANGE_REQUIRE) but: {exc}")
+        pytest.skip(f"{name} is not installed")

@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 
 from interchange._version import __version__
-from interchange.cli import commands
+from interchange.cli import commands, inertia_commands
+from interchange.materials import MATERIALS
 
 __all__ = ["build_parser"]
 
@@ -51,6 +52,46 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="overwrite files that exist in DIR")
     _add_format(p)
     p.set_defaults(handler=commands.cmd_examples)
+
+    p = sub.add_parser("inertia", help="mass properties of a clubhead mesh or parts manifest",
+                       description="Exact mass, CG and inertia about the CG of a closed "
+                                   "triangle mesh (STL, OBJ, PLY) or of a parts manifest "
+                                   "(JSON or TOML, interchange/head-manifest/v1), and the "
+                                   "fitting document's head fields from them. Meshes must be "
+                                   "watertight, consistently wound and outward-facing.")
+    p.add_argument("input", metavar="MESH_OR_MANIFEST")
+    p.add_argument("--density", type=float, metavar="KG_M3", help="density of a single mesh")
+    p.add_argument("--material", choices=sorted(MATERIALS),
+                   help="built-in material of a single mesh (instead of --density)")
+    p.add_argument("--units", choices=("mm", "m", "in"),
+                   help="length unit of the mesh coordinates (required for a mesh)")
+    p.add_argument("--hosel", metavar="X,Y,Z",
+                   help="hosel reference point (shaft axis at the shaft tip), mesh coordinates")
+    p.add_argument("--hand", choices=("right", "left"),
+                   help="handedness of the head (default: the manifest's, the updated "
+                        "document's, or right)")
+    p.add_argument("--face-normal", metavar="AXIS",
+                   help="face-normal direction at address in mesh axes: +x, -y, ... or x,y,z "
+                        "(default +x)")
+    p.add_argument("--up", metavar="AXIS", help="up direction in mesh axes (default +z)")
+    p.add_argument("--flip", action="store_true",
+                   help="reverse the faces of inward-wound meshes (with a warning) instead of "
+                        "refusing them")
+    p.add_argument("--target-mass-g", type=float, metavar="G",
+                   help="solve the one free density or point mass for this total mass")
+    p.add_argument("--update", metavar="DOC",
+                   help="rewrite the head mass properties of fitting document DOC in place")
+    _add_format(p)
+    p.set_defaults(handler=inertia_commands.cmd_inertia)
+
+    p = sub.add_parser("driver-head", help="write the bundled parametric driver head's meshes",
+                       description="Write a parametric 460 cc driver head (titanium body, "
+                                   "carbon crown, tungsten weight, outer envelope) as OBJ "
+                                   "meshes in mm with a manifest for 'interchange inertia'.")
+    p.add_argument("directory", metavar="DIR")
+    p.add_argument("--hand", choices=("right", "left"), default="right")
+    p.add_argument("--force", action="store_true", help="overwrite existing files")
+    p.set_defaults(handler=inertia_commands.cmd_driver_head)
 
     p = sub.add_parser("version", help="print versions of interchange and its dependencies")
     _add_format(p)

@@ -1,0 +1,39 @@
+"""Built-in clubhead material densities (kg/m³), each with the grade it stands for.
+
+The values are nominal handbook densities of the grades clubheads are made from; a real part's
+density varies by a percent or so with alloy and process (and a composite's with its resin
+fraction), which is why a manifest may give ``density_kg_m3`` instead, or leave one part free
+and fit it to a weighed head with ``--target-mass-g``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["Material", "MATERIALS", "material_density"]
+
+
+@dataclass(frozen=True)
+class Material:
+    name: str
+    density_kg_m3: float
+    grade: str
+
+
+MATERIALS: dict[str, Material] = {m.name: m for m in (
+    Material("titanium", 4430.0, "Ti-6Al-4V (grade 5), the usual cast or forged driver body"),
+    Material("carbon_composite", 1500.0, "carbon-fibre/epoxy laminate, ~60 % fibre by volume"),
+    Material("tungsten", 19300.0, "tungsten (pure W 19 250–19 300); sintered W-Ni-Fe weights "
+                                  "are 17 000–18 500, give those as density_kg_m3"),
+    Material("steel", 7850.0, "carbon and low-alloy steel; 17-4 PH stainless is about 7 800"),
+    Material("stainless_17_4", 7800.0, "17-4 PH stainless steel, cast iron and fairway bodies"),
+    Material("aluminium", 2700.0, "aluminium alloys (6061, 7075 are 2 700–2 810)"),
+)}
+
+
+def material_density(name: str) -> float:
+    """Density of a built-in material, or KeyError listing the known names."""
+    try:
+        return MATERIALS[name].density_kg_m3
+    except KeyError:
+        raise KeyError(f"unknown material {name!r}; known: {', '.join(sorted(MATERIALS))}") from None

@@ -1,4 +1,4 @@
-"""Conformance scenarios, tolerance budgets, analytic oracles and the cross-engine runner.
-
-Filled by the club-model and conformance issues.
+"""Engine-free references and procedures: analytic oracles, the rig procedures every backend
+runs (static, modal, free vibration), modal analysis of the chain, and convergence studies.
+The cross-engine runner and tolerance budgets build on these.
 """

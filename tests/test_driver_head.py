@@ -1,4 +1,4 @@
-"""The bundled parametric driver head: watertight parts, realistic numbers, exact file round trip."""
+"""The bundled parametric driver head: watertight parts, realistic numbers, exact round trip."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Mesh checks: each defect is refused with its name, a count and examples; --flip repairs winding."""
+"""Mesh checks: each defect refused with its name, a count and examples; --flip repairs winding."""
 
 from __future__ import annotations
 

@@ -12,6 +12,7 @@ import numpy as np
 
 from interchange import canonical_json, wire
 from interchange.driver_head import DriverHeadParams, write_driver_head
+from interchange.cli.options import parse_xyz
 from interchange.errors import UsageError
 from interchange.head_assembly import HeadResult, evaluate, head_rotation_from_mesh
 from interchange.head_document import head_fields, update_document
@@ -26,15 +27,6 @@ __all__ = ["cmd_inertia", "cmd_driver_head", "result_to_json"]
 MANIFEST_SUFFIXES = (".json", ".toml")
 
 
-def _vector(text: str, what: str) -> np.ndarray:
-    try:
-        values = [float(t) for t in text.split(",")]
-    except ValueError:
-        values = []
-    if len(values) != 3 or not np.isfinite(values).all():
-        raise UsageError(f"{what} must be three numbers X,Y,Z (got {text!r})")
-    return np.array(values)
-
 
 def _cli_frame(args: argparse.Namespace, metres: float) -> dict[str, Any]:
     """Frame settings given on the command line, in SI."""
@@ -47,7 +39,7 @@ def _cli_frame(args: argparse.Namespace, metres: float) -> dict[str, Any]:
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     if args.hosel is not None:
-        given["hosel_point_m"] = _vector(args.hosel, "--hosel") * metres
+        given["hosel_point_m"] = parse_xyz(args.hosel, "--hosel") * metres
     if args.hand is not None:
         given["hand"] = args.hand
     return given

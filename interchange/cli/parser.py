@@ -5,7 +5,9 @@ from __future__ import annotations
 import argparse
 
 from interchange._version import __version__
-from interchange.cli import commands, inertia_commands
+from interchange.cli import club_commands, commands, inertia_commands
+from interchange.club_beam import FREQUENCY_CLAMP_M
+from interchange.club_model import DEFAULT_SEGMENTS
 from interchange.materials import MATERIALS
 
 __all__ = ["build_parser"]
@@ -14,6 +16,16 @@ __all__ = ["build_parser"]
 def _add_format(p: argparse.ArgumentParser) -> None:
     p.add_argument("--format", choices=("text", "json"), default="text",
                    help="output format (default: text)")
+
+
+def _add_club_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--backend", metavar="NAME",
+                   help="engine backend (see 'interchange backends'); default: the oracle")
+    p.add_argument("--clamp-mm", type=float, default=FREQUENCY_CLAMP_M * 1e3, metavar="MM",
+                   help="butt clamp length (default 127, the 5 in analyser clamp; 0 = "
+                        "clamped at the butt)")
+    p.add_argument("--segments", type=int, default=DEFAULT_SEGMENTS, metavar="N",
+                   help=f"shaft segments of the lumped model (default {DEFAULT_SEGMENTS})")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -92,6 +104,34 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--hand", choices=("right", "left"), default="right")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
     p.set_defaults(handler=inertia_commands.cmd_driver_head)
+
+    p = sub.add_parser("modal", help="bending and torsion frequencies of a clamped club",
+                       description="Lowest bending frequencies in each plane (toward the face "
+                                   "normal, x; in the toe plane, y) and the first torsion "
+                                   "frequency of DOC's assembled club clamped over the butt. "
+                                   "With --backend, from that engine's lumped model (its mass "
+                                   "matrix and spring stiffness); without, the finite-element "
+                                   "oracle.")
+    p.add_argument("document", metavar="DOC")
+    _add_club_options(p)
+    _add_format(p)
+    p.set_defaults(handler=club_commands.cmd_modal)
+
+    p = sub.add_parser("static", help="tip deflection of a clamped club under a tip load",
+                       description="Static response of DOC's clamped club to a force at the "
+                                   "shaft tip point and/or a torque, in the butt section's "
+                                   "frame (z along the undeformed shaft butt→tip, x toward the "
+                                   "face normal, y = z × x). Without --backend, the FE oracle.")
+    p.add_argument("document", metavar="DOC")
+    _add_club_options(p)
+    p.add_argument("--tip-force-n", metavar="FX,FY,FZ", help="tip force, N")
+    p.add_argument("--tip-torque-nm", metavar="TX,TY,TZ", help="tip torque, N·m")
+    _add_format(p)
+    p.set_defaults(handler=club_commands.cmd_static)
+
+    p = sub.add_parser("backends", help="list the engine backends, installed or not")
+    _add_format(p)
+    p.set_defaults(handler=club_commands.cmd_backends)
 
     p = sub.add_parser("version", help="print versions of interchange and its dependencies")
     _add_format(p)

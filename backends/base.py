@@ -1,0 +1,166 @@
+"""The Plant protocol every engine adapter implements, the numerical settings it declares, and
+the backend registry (guarded imports: an engine that is not installed never breaks the core).
+
+A backend module (one per engine) exposes ``BACKEND``, an object satisfying :class:`Backend`.
+``backend.build(model, rig, settings)`` returns a :class:`Plant`; its readings are in the rig's
+world frame (the butt frame of the undeformed club, docs/club-model.md) and SI units.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import asdict, dataclass
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from interchange.club_model import ClubModel
+from interchange.errors import InterchangeError
+from interchange.rigs import Rig
+from interchange.spatial import RigidTransform, ShaftDeflection
+
+__all__ = ["NumericalSettings", "Plant", "Backend", "BackendUnavailableError",
+           "SimulationError", "REGISTRY", "available_backends", "get_backend", "backend_status",
+           "head_twist_at_face_centre", "step_until_at_rest", "SETTLE_DAMPING_ALPHA_S"]
+
+
+class BackendUnavailableError(InterchangeError):
+    """An unknown backend, or one whose engine is not installed."""
+
+
+class SimulationError(InterchangeError):
+    """A simulation became unstable or produced non-finite state; never returned as data."""
+
+
+@dataclass(frozen=True)
+class NumericalSettings:
+    """What a backend integrates with; reported with every result."""
+
+    integrator: str
+    time_step_s: float
+    stiffness_treatment: str
+    damping_treatment: str
+
+    def to_json(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@runtime_checkable
+class Plant(Protocol):
+    """One club built in one engine on one rig."""
+
+    settings: NumericalSettings
+    model: ClubModel
+
+    @property
+    def time_s(self) -> float: ...
+    def reset(self) -> None: ...
+    def joint_angles_rad(self) -> np.ndarray:
+        """(N + 1, 3) spring angles about x, y, z at each node."""
+    def set_joint_state(self, angles_rad: np.ndarray, rates_rad_s: np.ndarray) -> None: ...
+    def set_tip_load(self, force_in_world_n: np.ndarray, torque_in_world_nm: np.ndarray) -> None:
+        """A force at the shaft tip point and a torque, fixed in world axes, held until changed."""
+    def advance_to(self, time_s: float) -> None:
+        """Integrate to ``time_s``; raises :class:`SimulationError` on a blow-up."""
+    def settle(self, tolerance_rad: float = 1e-9, max_time_s: float = 30.0) -> None:
+        """Integrate with extra damping until the joint angles stop changing (static solve)."""
+    def tip_pose_in_world(self) -> RigidTransform: ...
+    def head_pose_in_world(self) -> RigidTransform:
+        """The head frame H (origin at the CG)."""
+    def head_twist_at_cg(self) -> tuple[np.ndarray, np.ndarray]:
+        """(ω, v) in world axes, v of the CG."""
+    def shaft_deflection(self) -> ShaftDeflection: ...
+    def mass_matrix(self) -> np.ndarray:
+        """The engine's generalized mass matrix at the current state (spring coordinates)."""
+    def stiffness_matrix(self) -> np.ndarray:
+        """Diagonal spring stiffness in the same coordinates, as the engine holds it."""
+    def energies_j(self) -> dict[str, float]: ...
+
+
+class Backend(Protocol):
+    name: str
+    extra: str
+    capabilities: frozenset[str]
+    default_settings: NumericalSettings
+
+    def version(self) -> str: ...
+    def build(self, model: ClubModel, rig: Rig,
+              settings: NumericalSettings | None = None) -> Plant: ...
+
+
+#: Stiffness-proportional damping coefficient (s) used while settling to a static equilibrium:
+#: near-critical for a driver's first bending mode (ζ = α ω / 2 ≈ 0.5 at 21 rad/s).
+SETTLE_DAMPING_ALPHA_S = 0.05
+
+
+def step_until_at_rest(plant: Plant, tolerance_rad: float, max_time_s: float,
+                       interval_s: float = 0.05) -> None:
+    """Advance until no spring angle changes by more than ``tolerance_rad`` in ``interval_s``."""
+    start, previous = plant.time_s, plant.joint_angles_rad()
+    while plant.time_s - start < max_time_s:
+        plant.advance_to(plant.time_s + interval_s)
+        current = plant.joint_angles_rad()
+        if np.abs(current - previous).max() < tolerance_rad:
+            return
+        previous = current
+    raise SimulationError(f"no static equilibrium within {max_time_s:g} s of settling")
+
+
+def head_twist_at_face_centre(plant: Plant) -> tuple[np.ndarray, np.ndarray]:
+    """(ω, v) of the face centre in world axes, from the plant's CG twist (v_B = v_A + ω × r)."""
+    omega, v_cg = plant.head_twist_at_cg()
+    tip = plant.tip_pose_in_world()
+    r = tip.apply_vector(plant.model.face_centre_from_tip_in_butt_m
+                         - plant.model.head.cg_from_tip_in_butt_m)
+    return omega, v_cg + np.cross(omega, r)
+
+
+#: name → (module, pip extra). Modules are imported only when asked for. (PyBullet, DART and
+#: OpenSim adapters are the subject of a later issue and are not registered yet.)
+REGISTRY: dict[str, tuple[str, str]] = {
+    "mujoco": ("backends.mujoco_backend", "mujoco"),
+    "drake": ("backends.drake_backend", "drake"),
+}
+
+
+def _load(name: str) -> tuple[Backend | None, str | None]:
+    module_name, _extra = REGISTRY[name]
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:  # the engine (or its adapter) is not installed
+        return None, str(exc)
+    return module.BACKEND, None
+
+
+def backend_status() -> list[dict[str, Any]]:
+    """Every registered backend: installed or not, version, capabilities, settings."""
+    rows = []
+    for name, (_module, extra) in REGISTRY.items():
+        backend, why = _load(name)
+        rows.append({"name": name, "installed": backend is not None,
+                     "version": backend.version() if backend else None,
+                     "capabilities": sorted(backend.capabilities) if backend else [],
+                     "settings": backend.default_settings.to_json() if backend else None,
+                     "install": f'pip install "interchange-golf[{extra}]"',
+                     "reason": why})
+    return rows
+
+
+def available_backends() -> list[str]:
+    """Names of the backends whose engines import here."""
+    return [row["name"] for row in backend_status() if row["installed"]]
+
+
+def get_backend(name: str) -> Backend:
+    """The backend called ``name``, or :class:`BackendUnavailableError` saying what to do."""
+    if name not in REGISTRY:
+        raise BackendUnavailableError(
+            f"unknown backend {name!r}; known: {', '.join(REGISTRY)}; installed: "
+            f"{', '.join(available_backends()) or 'none'}")
+    backend, why = _load(name)
+    if backend is None:
+        raise BackendUnavailableError(
+            f"backend {name!r} is not installed ({why}); install it with "
+            f'pip install "interchange-golf[{REGISTRY[name][1]}]"; installed: '
+            f"{', '.join(available_backends()) or 'none'}")
+    return backend

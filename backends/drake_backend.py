@@ -1,0 +1,208 @@
+"""Drake adapter: the lumped club in a discrete ``MultibodyPlant`` (SAP), three revolute joints
+per node through two massless intermediate bodies.
+
+Settings (ENGINE_NOTES.md, re-measured in tests/test_backends.py): time step 1e-4 s with the
+SAP solver. Spring stiffness is a ``JointActuator`` with ``PdControllerGains(p = k, d = 0)``
+and desired state 0, which SAP treats implicitly; damping is joint damping c = α k, also
+implicit. (``RevoluteSpring`` and bushings are applied explicitly and are unstable at this
+step.) The three joints at a node rotate about x, then y, then z of the parent section, the
+same coordinates as the MuJoCo adapter, so the two mass matrices are directly comparable.
+"""
+
+from __future__ import annotations
+
+from importlib import metadata
+
+import numpy as np
+from pydrake.math import RigidTransform as DrakeTransform
+from pydrake.multibody.plant import (DiscreteContactApproximation, ExternallyAppliedSpatialForce,
+                                     MultibodyPlant)
+from pydrake.multibody.tree import (FixedOffsetFrame, PdControllerGains, RevoluteJoint,
+                                    RotationalInertia, SpatialInertia)
+from pydrake.multibody.math import SpatialForce
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from backends.base import (SETTLE_DAMPING_ALPHA_S, NumericalSettings, SimulationError,
+                           step_until_at_rest)
+from interchange.club_model import ClubModel
+from interchange.rigs import Rig
+from interchange.spatial import RigidTransform, ShaftDeflection, shaft_deflection
+
+__all__ = ["BACKEND", "DrakeBackend", "DrakePlant"]
+
+_AXES = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+
+
+def _inertia(mass: float, cg: np.ndarray, inertia: np.ndarray) -> SpatialInertia:
+    rot = RotationalInertia(inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1],
+                            inertia[0, 2], inertia[1, 2])
+    return SpatialInertia.MakeFromCentralInertia(mass, np.asarray(cg, float), rot)
+
+
+class DrakePlant:
+    """A club on a clamped rig in Drake; world = the undeformed butt frame."""
+
+    def __init__(self, model: ClubModel, rig: Rig, settings: NumericalSettings) -> None:
+        if abs(rig.clamp_m - model.root_m) > 1e-12:
+            raise ValueError("the club model's root length must equal the rig's clamp length")
+        self.model, self.rig, self.settings = model, rig, settings
+        builder = DiagramBuilder()
+        plant = builder.AddSystem(MultibodyPlant(settings.time_step_s))
+        plant.set_discrete_contact_approximation(DiscreteContactApproximation.kSap)
+        plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+        self._joints: list[RevoluteJoint] = []
+        self._actuators = []
+        parent_frame, previous_s = plant.world_frame(), 0.0
+        bodies = [(f"segment_{i + 1}", seg.mass_kg, seg.cg_in_butt_m - [0, 0, j.s_m],
+                   seg.inertia_cg_in_butt_kg_m2, j)
+                  for i, (seg, j) in enumerate(zip(model.segments, model.joints[:-1],
+                                                   strict=True))]
+        tip = model.joints[-1]
+        bodies.append(("head", model.head.mass_kg, model.head.cg_from_tip_in_butt_m,
+                       model.head.inertia_cg_in_butt_kg_m2, tip))
+        for index, (name, mass, cg, inertia, joint) in enumerate(bodies):
+            node = plant.AddFrame(FixedOffsetFrame(
+                f"node_{index}_on_parent", parent_frame,
+                DrakeTransform([0.0, 0.0, joint.s_m - previous_s])))
+            frame = node
+            for axis_index, axis in enumerate(_AXES):
+                last = axis_index == 2
+                child = plant.AddRigidBody(
+                    name if last else f"node_{index}_gimbal_{axis_index}",
+                    _inertia(mass, cg, inertia) if last else SpatialInertia.Zero())
+                revolute = plant.AddJoint(RevoluteJoint(
+                    f"node_{index}_{'xyz'[axis_index]}", frame, child.body_frame(),
+                    np.array(axis), float(joint.damping_nms_rad[axis_index])))
+                actuator = plant.AddJointActuator(f"spring_{index}_{'xyz'[axis_index]}",
+                                                  revolute)
+                actuator.set_controller_gains(
+                    PdControllerGains(p=float(joint.stiffness_nm_rad[axis_index]), d=0.0))
+                self._joints.append(revolute)
+                self._actuators.append(actuator)
+                frame = child.body_frame()
+            parent_frame, previous_s = frame, joint.s_m
+        plant.Finalize()
+        self._plant = plant
+        self._head = plant.GetBodyByName("head")
+        self._diagram = builder.Build()
+        self._simulator = Simulator(self._diagram)
+        self._context = self._simulator.get_mutable_context()
+        self._plant_context = plant.GetMyMutableContextFromRoot(self._context)
+        nu = plant.num_actuated_dofs()
+        plant.get_actuation_input_port().FixValue(self._plant_context, np.zeros(nu))
+        plant.get_desired_state_input_port(plant.GetModelInstanceByName("DefaultModelInstance")
+                                           ).FixValue(self._plant_context, np.zeros(2 * nu))
+        self._velocity_index = np.array([j.velocity_start() for j in self._joints])
+        self._position_index = np.array([j.position_start() for j in self._joints])
+        self._stiffness = np.array([g for j in model.joints for g in j.stiffness_nm_rad])
+        self._damping = np.array([g for j in model.joints for g in j.damping_nms_rad])
+        self.set_tip_load(np.zeros(3), np.zeros(3))
+        self._simulator.Initialize()
+
+    # ------------------------------------------------------------------ state and loads
+    @property
+    def time_s(self) -> float:
+        return float(self._context.get_time())
+
+    def reset(self) -> None:
+        self._context.SetTime(0.0)
+        self.set_joint_state(np.zeros(len(self._joints)), np.zeros(len(self._joints)))
+        self.set_tip_load(np.zeros(3), np.zeros(3))
+        self._simulator.Initialize()
+
+    def joint_angles_rad(self) -> np.ndarray:
+        q = self._plant.GetPositions(self._plant_context)
+        return q[self._position_index].reshape(-1, 3)
+
+    def set_joint_state(self, angles_rad: np.ndarray, rates_rad_s: np.ndarray) -> None:
+        q = np.zeros(self._plant.num_positions())
+        v = np.zeros(self._plant.num_velocities())
+        q[self._position_index] = np.asarray(angles_rad, float).ravel()
+        v[self._velocity_index] = np.asarray(rates_rad_s, float).ravel()
+        self._plant.SetPositions(self._plant_context, q)
+        self._plant.SetVelocities(self._plant_context, v)
+
+    def set_tip_load(self, force_in_world_n, torque_in_world_nm) -> None:
+        load = ExternallyAppliedSpatialForce()
+        load.body_index = self._head.index()
+        load.p_BoBq_B = np.zeros(3)  # the head body's origin is the shaft tip point
+        load.F_Bq_W = SpatialForce(np.asarray(torque_in_world_nm, float),
+                                   np.asarray(force_in_world_n, float))
+        self._plant.get_applied_spatial_force_input_port().FixValue(self._plant_context, [load])
+
+    def advance_to(self, time_s: float) -> None:
+        try:
+            self._simulator.AdvanceTo(time_s)
+        except RuntimeError as exc:
+            raise SimulationError(f"Drake failed at t = {self.time_s:.6g} s: {exc}") from None
+        if not np.isfinite(self._plant.GetPositionsAndVelocities(self._plant_context)).all():
+            raise SimulationError(f"Drake became unstable at t = {self.time_s:.6g} s "
+                                  f"(dt = {self.settings.time_step_s:g} s)")
+
+    def settle(self, tolerance_rad: float = 1e-9, max_time_s: float = 30.0) -> None:
+        """Static solve: damp near-critically (α = SETTLE_DAMPING_ALPHA_S) and step to rest."""
+        for joint, k in zip(self._joints, self._stiffness, strict=True):
+            joint.SetDamping(self._plant_context, SETTLE_DAMPING_ALPHA_S * float(k))
+        try:
+            step_until_at_rest(self, tolerance_rad, max_time_s)
+        finally:
+            for joint, c in zip(self._joints, self._damping, strict=True):
+                joint.SetDamping(self._plant_context, float(c))
+            self._plant.SetVelocities(self._plant_context,
+                                      np.zeros(self._plant.num_velocities()))
+
+    # ------------------------------------------------------------------------ readings
+    def tip_pose_in_world(self) -> RigidTransform:
+        pose = self._plant.EvalBodyPoseInWorld(self._plant_context, self._head)
+        return RigidTransform(pose.rotation().matrix().copy(), pose.translation().copy())
+
+    def head_pose_in_world(self) -> RigidTransform:
+        tip = self.tip_pose_in_world()
+        return RigidTransform(tip.rotation @ self.model.head_rotation_in_tip,
+                              tip.apply_point(self.model.head.cg_from_tip_in_butt_m))
+
+    def head_twist_at_cg(self) -> tuple[np.ndarray, np.ndarray]:
+        twist = self._plant.EvalBodySpatialVelocityInWorld(self._plant_context, self._head)
+        omega, v_origin = twist.rotational().copy(), twist.translational().copy()
+        r = self.tip_pose_in_world().apply_vector(self.model.head.cg_from_tip_in_butt_m)
+        return omega, v_origin + np.cross(omega, r)
+
+    def shaft_deflection(self) -> ShaftDeflection:
+        tip = self.tip_pose_in_world()
+        return shaft_deflection(tip.translation, tip.rotation, self.model.length_m,
+                                self.model.handedness)
+
+    def mass_matrix(self) -> np.ndarray:
+        full = self._plant.CalcMassMatrix(self._plant_context)
+        return full[np.ix_(self._velocity_index, self._velocity_index)]
+
+    def stiffness_matrix(self) -> np.ndarray:
+        gains = [a.get_controller_gains().p for a in self._actuators]
+        return np.diag(np.array(gains, float))
+
+    def energies_j(self) -> dict[str, float]:
+        q = self.joint_angles_rad().ravel()
+        v = self._plant.GetVelocities(self._plant_context)[self._velocity_index]
+        return {"kinetic": float(0.5 * v @ self.mass_matrix() @ v),
+                "elastic": float(0.5 * np.sum(self._stiffness * q * q))}
+
+
+class DrakeBackend:
+    name = "drake"
+    extra = "drake"
+    capabilities = frozenset({"static", "modal", "free_vibration", "energies"})
+    default_settings = NumericalSettings(
+        integrator="discrete SAP", time_step_s=1e-4,
+        stiffness_treatment="implicit (JointActuator PD gains p = k, desired state 0, in SAP)",
+        damping_treatment="implicit joint damping c = α k")
+
+    def version(self) -> str:
+        return metadata.version("drake")
+
+    def build(self, model: ClubModel, rig: Rig,
+              settings: NumericalSettings | None = None) -> DrakePlant:
+        return DrakePlant(model, rig, settings or self.default_settings)
+
+
+BACKEND = DrakeBackend()

@@ -17,11 +17,11 @@ import numpy as np
 from interchange.club_model import ClubModel
 from interchange.errors import InterchangeError
 from interchange.rigs import Rig
-from interchange.spatial import RigidTransform, ShaftDeflection
+from interchange.spatial import RigidTransform, ShaftDeflection, shaft_deflection
 
 __all__ = ["NumericalSettings", "Plant", "Backend", "BackendUnavailableError",
            "SimulationError", "REGISTRY", "available_backends", "get_backend", "backend_status",
-           "head_twist_at_face_centre", "step_until_at_rest", "SETTLE_DAMPING_ALPHA_S"]
+           "head_twist_at_face_centre", "deflection_of", "step_until_at_rest", "SETTLE_DAMPING_ALPHA_S"]
 
 
 class BackendUnavailableError(InterchangeError):
@@ -60,11 +60,17 @@ class Plant(Protocol):
     def set_joint_state(self, angles_rad: np.ndarray, rates_rad_s: np.ndarray) -> None: ...
     def set_tip_load(self, force_in_world_n: np.ndarray, torque_in_world_nm: np.ndarray) -> None:
         """A force at the shaft tip point and a torque, fixed in world axes, held until changed."""
+    def set_grip_load(self, force_in_world_n: np.ndarray, torque_in_world_nm: np.ndarray) -> None:
+        """Driven rig only: a force at the butt point and a torque on the grip, world axes."""
+    def momentum_in_world(self) -> tuple[np.ndarray, np.ndarray]:
+        """Linear momentum, and angular momentum about the club's CoM (world axes)."""
     def advance_to(self, time_s: float) -> None:
         """Integrate to ``time_s``; raises :class:`SimulationError` on a blow-up."""
     def settle(self, tolerance_rad: float = 1e-9, max_time_s: float = 30.0) -> None:
         """Integrate with extra damping until the joint angles stop changing (static solve)."""
     def tip_pose_in_world(self) -> RigidTransform: ...
+    def butt_pose_in_world(self) -> RigidTransform:
+        """The butt frame B (the grip body's frame; the world itself on a clamped rig)."""
     def head_pose_in_world(self) -> RigidTransform:
         """The head frame H (origin at the CG)."""
     def head_twist_at_cg(self) -> tuple[np.ndarray, np.ndarray]:
@@ -104,6 +110,13 @@ def step_until_at_rest(plant: Plant, tolerance_rad: float, max_time_s: float,
             return
         previous = current
     raise SimulationError(f"no static equilibrium within {max_time_s:g} s of settling")
+
+
+def deflection_of(plant: Plant) -> ShaftDeflection:
+    """Lead/lag, droop and twist of the tip relative to the butt section (docs/conventions.md)."""
+    tip_in_butt = plant.butt_pose_in_world().inverse() @ plant.tip_pose_in_world()
+    return shaft_deflection(tip_in_butt.translation, tip_in_butt.rotation, plant.model.length_m,
+                            plant.model.handedness)
 
 
 def head_twist_at_face_centre(plant: Plant) -> tuple[np.ndarray, np.ndarray]:

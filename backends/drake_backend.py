@@ -24,10 +24,10 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from backends.base import (SETTLE_DAMPING_ALPHA_S, NumericalSettings, SimulationError,
-                           step_until_at_rest)
+                           deflection_of, step_until_at_rest)
 from interchange.club_model import ClubModel
 from interchange.rigs import Rig
-from interchange.spatial import RigidTransform, ShaftDeflection, shaft_deflection
+from interchange.spatial import RigidTransform, ShaftDeflection
 
 __all__ = ["BACKEND", "DrakeBackend", "DrakePlant"]
 
@@ -44,8 +44,8 @@ class DrakePlant:
     """A club on a clamped rig in Drake; world = the undeformed butt frame."""
 
     def __init__(self, model: ClubModel, rig: Rig, settings: NumericalSettings) -> None:
-        if abs(rig.clamp_m - model.root_m) > 1e-12:
-            raise ValueError("the club model's root length must equal the rig's clamp length")
+        if abs(rig.root_m - model.root_m) > 1e-12:
+            raise ValueError("the club model's root length must equal the rig's root_m")
         self.model, self.rig, self.settings = model, rig, settings
         builder = DiagramBuilder()
         plant = builder.AddSystem(MultibodyPlant(settings.time_step_s))
@@ -54,6 +54,11 @@ class DrakePlant:
         self._joints: list[RevoluteJoint] = []
         self._actuators = []
         parent_frame, previous_s = plant.world_frame(), 0.0
+        self._grip = None
+        if not rig.clamped:  # a free grip body (Drake adds its floating joint at Finalize)
+            self._grip = plant.AddRigidBody("grip", _inertia(
+                model.root.mass_kg, model.root.cg_in_butt_m, model.root.inertia_cg_in_butt_kg_m2))
+            parent_frame = self._grip.body_frame()
         bodies = [(f"segment_{i + 1}", seg.mass_kg, seg.cg_in_butt_m - [0, 0, j.s_m],
                    seg.inertia_cg_in_butt_kg_m2, j)
                   for i, (seg, j) in enumerate(zip(model.segments, model.joints[:-1],
@@ -97,7 +102,9 @@ class DrakePlant:
         self._position_index = np.array([j.position_start() for j in self._joints])
         self._stiffness = np.array([g for j in model.joints for g in j.stiffness_nm_rad])
         self._damping = np.array([g for j in model.joints for g in j.damping_nms_rad])
-        self.set_tip_load(np.zeros(3), np.zeros(3))
+        self._default_q = plant.GetPositions(plant.CreateDefaultContext())
+        self._loads = np.zeros((2, 6))  # rows: tip, grip; (force, torque) in world axes
+        self._push_loads()
         self._simulator.Initialize()
 
     # ------------------------------------------------------------------ state and loads
@@ -107,8 +114,10 @@ class DrakePlant:
 
     def reset(self) -> None:
         self._context.SetTime(0.0)
-        self.set_joint_state(np.zeros(len(self._joints)), np.zeros(len(self._joints)))
-        self.set_tip_load(np.zeros(3), np.zeros(3))
+        self._plant.SetPositions(self._plant_context, self._default_q)
+        self._plant.SetVelocities(self._plant_context, np.zeros(self._plant.num_velocities()))
+        self._loads[:] = 0.0
+        self._push_loads()
         self._simulator.Initialize()
 
     def joint_angles_rad(self) -> np.ndarray:
@@ -116,7 +125,7 @@ class DrakePlant:
         return q[self._position_index].reshape(-1, 3)
 
     def set_joint_state(self, angles_rad: np.ndarray, rates_rad_s: np.ndarray) -> None:
-        q = np.zeros(self._plant.num_positions())
+        q = self._default_q.copy()  # a free grip's quaternion must stay a unit quaternion
         v = np.zeros(self._plant.num_velocities())
         q[self._position_index] = np.asarray(angles_rad, float).ravel()
         v[self._velocity_index] = np.asarray(rates_rad_s, float).ravel()
@@ -124,12 +133,28 @@ class DrakePlant:
         self._plant.SetVelocities(self._plant_context, v)
 
     def set_tip_load(self, force_in_world_n, torque_in_world_nm) -> None:
-        load = ExternallyAppliedSpatialForce()
-        load.body_index = self._head.index()
-        load.p_BoBq_B = np.zeros(3)  # the head body's origin is the shaft tip point
-        load.F_Bq_W = SpatialForce(np.asarray(torque_in_world_nm, float),
-                                   np.asarray(force_in_world_n, float))
-        self._plant.get_applied_spatial_force_input_port().FixValue(self._plant_context, [load])
+        self._loads[0] = np.concatenate([force_in_world_n, torque_in_world_nm])
+        self._push_loads()
+
+    def set_grip_load(self, force_in_world_n, torque_in_world_nm) -> None:
+        if self._grip is None:
+            raise ValueError("grip loads need a driven rig (the grip is clamped here)")
+        self._loads[1] = np.concatenate([force_in_world_n, torque_in_world_nm])
+        self._push_loads()
+
+    def _push_loads(self) -> None:
+        # Each load acts at its body's origin: the head body's is the shaft tip point, the
+        # grip body's the butt point.
+        loads = []
+        for row, body in ((0, self._head), (1, self._grip)):
+            if body is None:
+                continue
+            load = ExternallyAppliedSpatialForce()
+            load.body_index = body.index()
+            load.p_BoBq_B = np.zeros(3)
+            load.F_Bq_W = SpatialForce(self._loads[row, 3:].copy(), self._loads[row, :3].copy())
+            loads.append(load)
+        self._plant.get_applied_spatial_force_input_port().FixValue(self._plant_context, loads)
 
     def advance_to(self, time_s: float) -> None:
         try:
@@ -168,10 +193,14 @@ class DrakePlant:
         r = self.tip_pose_in_world().apply_vector(self.model.head.cg_from_tip_in_butt_m)
         return omega, v_origin + np.cross(omega, r)
 
+    def butt_pose_in_world(self) -> RigidTransform:
+        if self._grip is None:
+            return RigidTransform.identity()
+        pose = self._plant.EvalBodyPoseInWorld(self._plant_context, self._grip)
+        return RigidTransform(pose.rotation().matrix().copy(), pose.translation().copy())
+
     def shaft_deflection(self) -> ShaftDeflection:
-        tip = self.tip_pose_in_world()
-        return shaft_deflection(tip.translation, tip.rotation, self.model.length_m,
-                                self.model.handedness)
+        return deflection_of(self)
 
     def mass_matrix(self) -> np.ndarray:
         full = self._plant.CalcMassMatrix(self._plant_context)
@@ -181,17 +210,25 @@ class DrakePlant:
         gains = [a.get_controller_gains().p for a in self._actuators]
         return np.diag(np.array(gains, float))
 
+    def momentum_in_world(self) -> tuple[np.ndarray, np.ndarray]:
+        """Linear momentum and angular momentum about the club's CoM, world axes."""
+        com = self._plant.CalcCenterOfMassPositionInWorld(self._plant_context)
+        h = self._plant.CalcSpatialMomentumInWorldAboutPoint(self._plant_context, com)
+        return h.translational().copy(), h.rotational().copy()
+
     def energies_j(self) -> dict[str, float]:
         q = self.joint_angles_rad().ravel()
-        v = self._plant.GetVelocities(self._plant_context)[self._velocity_index]
-        return {"kinetic": float(0.5 * v @ self.mass_matrix() @ v),
+        v_all = self._plant.GetVelocities(self._plant_context)
+        kinetic = 0.5 * v_all @ self._plant.CalcMassMatrix(self._plant_context) @ v_all
+        return {"kinetic": float(kinetic),
                 "elastic": float(0.5 * np.sum(self._stiffness * q * q))}
 
 
 class DrakeBackend:
     name = "drake"
     extra = "drake"
-    capabilities = frozenset({"static", "modal", "free_vibration", "energies"})
+    capabilities = frozenset({"static", "modal", "free_vibration", "driven", "energies",
+                              "momentum"})
     default_settings = NumericalSettings(
         integrator="discrete SAP", time_step_s=1e-4,
         stiffness_treatment="implicit (JointActuator PD gains p = k, desired state 0, in SAP)",

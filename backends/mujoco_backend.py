@@ -14,10 +14,10 @@ import mujoco
 import numpy as np
 
 from backends.base import (SETTLE_DAMPING_ALPHA_S, NumericalSettings, SimulationError,
-                           step_until_at_rest)
+                           deflection_of, step_until_at_rest)
 from interchange.club_model import ClubModel
 from interchange.rigs import Rig
-from interchange.spatial import RigidTransform, ShaftDeflection, quat_to_matrix, shaft_deflection
+from interchange.spatial import RigidTransform, ShaftDeflection, quat_to_matrix
 
 __all__ = ["BACKEND", "MujocoBackend", "MujocoPlant"]
 
@@ -36,8 +36,8 @@ class MujocoPlant:
     """A club on a clamped rig in MuJoCo; world = the undeformed butt frame."""
 
     def __init__(self, model: ClubModel, rig: Rig, settings: NumericalSettings) -> None:
-        if abs(rig.clamp_m - model.root_m) > 1e-12:
-            raise ValueError("the club model's root length must equal the rig's clamp length")
+        if abs(rig.root_m - model.root_m) > 1e-12:
+            raise ValueError("the club model's root length must equal the rig's root_m")
         self.model, self.rig, self.settings = model, rig, settings
         spec = mujoco.MjSpec()
         spec.option.timestep = settings.time_step_s
@@ -45,6 +45,13 @@ class MujocoPlant:
         spec.option.gravity = [0.0, 0.0, 0.0]
         parent, previous_s = spec.worldbody, 0.0
         self._joint_names: list[str] = []
+        if not rig.clamped:  # a free grip body carries the chain
+            root = parent.add_body()
+            root.name = "grip"
+            _set_inertial(root, model.root.mass_kg, model.root.cg_in_butt_m,
+                          model.root.inertia_cg_in_butt_kg_m2)
+            root.add_freejoint().name = "grip_free"
+            parent = root
         for i, (segment, joint) in enumerate(zip(model.segments, model.joints[:-1], strict=True)):
             body = parent.add_body()
             body.name = f"segment_{i + 1}"
@@ -63,8 +70,14 @@ class MujocoPlant:
         self._mj = spec.compile()
         self._data = mujoco.MjData(self._mj)
         self._head_id = mujoco.mj_name2id(self._mj, mujoco.mjtObj.mjOBJ_BODY, "head")
-        self._force = np.zeros(3)
-        self._torque = np.zeros(3)
+        self._root_id = (mujoco.mj_name2id(self._mj, mujoco.mjtObj.mjOBJ_BODY, "grip")
+                         if not rig.clamped else 1)
+        ids = [mujoco.mj_name2id(self._mj, mujoco.mjtObj.mjOBJ_JOINT, n)
+               for n in self._joint_names]
+        self._hinges = np.array(ids)
+        self._qpos = self._mj.jnt_qposadr[self._hinges]
+        self._dofs = self._mj.jnt_dofadr[self._hinges]
+        self._loads = np.zeros((2, 6))  # rows: tip, grip; (force, torque) in world axes
         mujoco.mj_forward(self._mj, self._data)
 
     def _add_hinges(self, body, joint, index: int) -> None:
@@ -85,29 +98,40 @@ class MujocoPlant:
 
     def reset(self) -> None:
         mujoco.mj_resetData(self._mj, self._data)
-        self._force[:], self._torque[:] = 0.0, 0.0
+        self._loads[:] = 0.0
         self._apply_load()
         mujoco.mj_forward(self._mj, self._data)
 
     def joint_angles_rad(self) -> np.ndarray:
-        return self._data.qpos.reshape(-1, 3).copy()
+        return self._data.qpos[self._qpos].reshape(-1, 3).copy()
 
     def set_joint_state(self, angles_rad: np.ndarray, rates_rad_s: np.ndarray) -> None:
-        self._data.qpos[:] = np.asarray(angles_rad, float).ravel()
-        self._data.qvel[:] = np.asarray(rates_rad_s, float).ravel()
+        self._data.qpos[self._qpos] = np.asarray(angles_rad, float).ravel()
+        self._data.qvel[self._dofs] = np.asarray(rates_rad_s, float).ravel()
         mujoco.mj_forward(self._mj, self._data)
 
     def set_tip_load(self, force_in_world_n, torque_in_world_nm) -> None:
-        self._force = np.asarray(force_in_world_n, float).copy()
-        self._torque = np.asarray(torque_in_world_nm, float).copy()
+        self._loads[0] = np.concatenate([force_in_world_n, torque_in_world_nm])
+        self._apply_load()
+
+    def set_grip_load(self, force_in_world_n, torque_in_world_nm) -> None:
+        if self.rig.clamped:
+            raise ValueError("grip loads need a driven rig (the grip is clamped here)")
+        self._loads[1] = np.concatenate([force_in_world_n, torque_in_world_nm])
         self._apply_load()
 
     def _apply_load(self) -> None:
-        # xfrc_applied acts at the body's CoM: move the tip force there with its moment.
+        # xfrc_applied acts at the body's CoM: move each force there with its moment. The tip
+        # load acts at the head body's origin (the tip point), the grip load at the butt point
+        # (the grip body's origin).
         d = self._data
-        lever = d.xpos[self._head_id] - d.xipos[self._head_id]
-        d.xfrc_applied[self._head_id, :3] = self._force
-        d.xfrc_applied[self._head_id, 3:] = self._torque + np.cross(lever, self._force)
+        for row, body in ((0, self._head_id), (1, self._root_id)):
+            force, torque = self._loads[row, :3], self._loads[row, 3:]
+            if row == 1 and self.rig.clamped:
+                continue
+            lever = d.xpos[body] - d.xipos[body]
+            d.xfrc_applied[body, :3] = force
+            d.xfrc_applied[body, 3:] = torque + np.cross(lever, force)
 
     def _check(self) -> None:
         # MuJoCo resets the state after a bad acceleration, so the warning counter (which
@@ -121,7 +145,7 @@ class MujocoPlant:
     def advance_to(self, time_s: float) -> None:
         dt = self.settings.time_step_s
         steps = max(0, int(round((time_s - self.time_s) / dt)))
-        if not self._force.any():  # the load does not move with the tip: step in C
+        if not self._loads[:, :3].any():  # no force whose lever moves: step in C
             self._apply_load()
             if steps:
                 mujoco.mj_step(self._mj, self._data, nstep=steps)
@@ -136,7 +160,8 @@ class MujocoPlant:
     def settle(self, tolerance_rad: float = 1e-9, max_time_s: float = 30.0) -> None:
         """Static solve: damp near-critically (α = SETTLE_DAMPING_ALPHA_S) and step to rest."""
         saved = self._mj.dof_damping.copy()
-        self._mj.dof_damping[:] = SETTLE_DAMPING_ALPHA_S * self._mj.jnt_stiffness
+        self._mj.dof_damping[self._dofs] = SETTLE_DAMPING_ALPHA_S * self._mj.jnt_stiffness[
+            self._hinges]
         try:
             step_until_at_rest(self, tolerance_rad, max_time_s)
         finally:
@@ -161,30 +186,49 @@ class MujocoPlant:
                                  self._head_id, out, 0)
         return out[:3].copy(), out[3:].copy()
 
+    def butt_pose_in_world(self) -> RigidTransform:
+        if self.rig.clamped:
+            return RigidTransform.identity()
+        d = self._data
+        return RigidTransform(quat_to_matrix(d.xquat[self._root_id]), d.xpos[self._root_id].copy())
+
     def shaft_deflection(self) -> ShaftDeflection:
-        tip = self.tip_pose_in_world()
-        return shaft_deflection(tip.translation, tip.rotation, self.model.length_m,
-                                self.model.handedness)
+        return deflection_of(self)
 
     def mass_matrix(self) -> np.ndarray:
+        """Spring-coordinate block (with a free grip: the mass matrix with the grip held)."""
         mujoco.mj_forward(self._mj, self._data)
         full = np.zeros((self._mj.nv, self._mj.nv))
         mujoco.mj_fullM(self._mj, self._data, full)
-        return full
+        return full[np.ix_(self._dofs, self._dofs)]
 
     def stiffness_matrix(self) -> np.ndarray:
-        return np.diag(self._mj.jnt_stiffness.copy())
+        return np.diag(self._mj.jnt_stiffness[self._hinges].copy())
+
+    def momentum_in_world(self) -> tuple[np.ndarray, np.ndarray]:
+        """Linear momentum and angular momentum about the club's CoM, world axes."""
+        mujoco.mj_forward(self._mj, self._data)
+        mujoco.mj_subtreeVel(self._mj, self._data)
+        root = self._root_id
+        mass = float(self._mj.body_subtreemass[root])
+        return (mass * self._data.subtree_linvel[root].copy(),
+                self._data.subtree_angmom[root].copy())
 
     def energies_j(self) -> dict[str, float]:
-        q, v = self._data.qpos, self._data.qvel
-        return {"kinetic": float(0.5 * v @ self.mass_matrix() @ v),
-                "elastic": float(0.5 * np.sum(self._mj.jnt_stiffness * q * q))}
+        mujoco.mj_forward(self._mj, self._data)
+        full = np.zeros((self._mj.nv, self._mj.nv))
+        mujoco.mj_fullM(self._mj, self._data, full)
+        q = self._data.qpos[self._qpos]
+        v = self._data.qvel
+        return {"kinetic": float(0.5 * v @ full @ v),
+                "elastic": float(0.5 * np.sum(self._mj.jnt_stiffness[self._hinges] * q * q))}
 
 
 class MujocoBackend:
     name = "mujoco"
     extra = "mujoco"
-    capabilities = frozenset({"static", "modal", "free_vibration", "energies"})
+    capabilities = frozenset({"static", "modal", "free_vibration", "driven", "energies",
+                              "momentum"})
     default_settings = NumericalSettings(
         integrator="mjINT_DISCRETE", time_step_s=1e-4,
         stiffness_treatment="implicit (joint stiffness in the discrete integrator)",

@@ -7,6 +7,7 @@ procedure runs on every backend and its result can be compared with the oracles.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -16,7 +17,10 @@ from conformance.oracles import ModalAnswer
 from interchange.spatial import ShaftDeflection, rotation_vector
 
 __all__ = ["StaticResponse", "static_response", "modal_response", "ring_down",
-           "zero_crossing_frequency_hz"]
+           "zero_crossing_frequency_hz", "run_driven", "GripControl"]
+
+#: u(t) of a driven rig: time (s) → (force at the butt point N, torque N·m), world axes.
+GripControl = Callable[[float], tuple[np.ndarray, np.ndarray]]
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,3 +76,24 @@ def zero_crossing_frequency_hz(times_s: np.ndarray, signal: np.ndarray) -> float
         raise ValueError("fewer than two upward zero crossings: record longer")
     t = times_s[up] - x[up] * (times_s[up + 1] - times_s[up]) / (x[up + 1] - x[up])
     return (len(t) - 1) / (t[-1] - t[0])
+
+
+def run_driven(plant: Plant, control: GripControl, sample_times_s: np.ndarray
+               ) -> list[dict[str, np.ndarray | float]]:
+    """Drive the grip with u(t), held constant over each sample interval (zero-order hold, the
+    control evaluated at the interval's start), and record the state at each sample time."""
+    samples = []
+    for t in np.asarray(sample_times_s, float):
+        force, torque = control(plant.time_s)
+        plant.set_grip_load(np.asarray(force, float), np.asarray(torque, float))
+        plant.advance_to(float(t))
+        head = plant.head_pose_in_world()
+        omega, v_cg = plant.head_twist_at_cg()
+        linear, angular = plant.momentum_in_world()
+        d = plant.shaft_deflection()
+        samples.append({"time_s": plant.time_s, "head_cg_in_world_m": head.translation,
+                        "head_rotation_in_world": head.rotation, "omega_in_world_rad_s": omega,
+                        "cg_velocity_in_world_m_s": v_cg, "linear_momentum_kg_m_s": linear,
+                        "angular_momentum_about_com": angular,
+                        "deflection_m_m_rad": np.array([d.lead_lag_m, d.droop_m, d.twist_rad])})
+    return samples

@@ -8,33 +8,70 @@ says otherwise, so that the rigs' answers are those of the oracles.
   world); a static force or torque is applied at the shaft tip point.
 * :class:`FreeVibrationRig` — the same clamp; the club is released from the static shape of a
   tip load (or given an initial velocity) and vibrates freely.
+* :class:`DrivenRig` — nothing is clamped: the grip (the rigid root body, from the butt to
+  ``grip_m``) is a free body, driven by a force at the butt point and a torque, both fixed in
+  world axes (``Plant.set_grip_load``). The swing issue drives it with the player's torques.
 
-A driven rig, whose grip is moved or torqued through a free root body, is the swing issue's.
+Every rig states ``root_m``, the length of the rigid root body the club model must have.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from interchange.club_beam import FREQUENCY_CLAMP_M
 
-__all__ = ["CantileverRig", "FreeVibrationRig", "Rig"]
+__all__ = ["CantileverRig", "FreeVibrationRig", "DrivenRig", "Rig"]
+
+
+class _Clamped:
+    """The butt is held over ``clamp_m``: that length is the rigid root."""
+
+    clamp_m: float
+
+    @property
+    def root_m(self) -> float:
+        return self.clamp_m
+
+    @property
+    def clamped(self) -> bool:
+        return True
 
 
 @dataclass(frozen=True)
-class CantileverRig:
+class CantileverRig(_Clamped):
+    """The clamped club under a static tip force and torque."""
+
     clamp_m: float = FREQUENCY_CLAMP_M
     name: str = "cantilever"
 
 
-@dataclass(frozen=True, eq=False)
-class FreeVibrationRig:
+@dataclass(frozen=True)
+class FreeVibrationRig(_Clamped):
+    """The clamped club released from a tip load (:func:`conformance.procedures.ring_down`)."""
+
     clamp_m: float = FREQUENCY_CLAMP_M
-    release_force_in_butt_n: np.ndarray | None = None
-    release_torque_in_butt_nm: np.ndarray | None = None
     name: str = "free_vibration"
 
 
-Rig = CantileverRig | FreeVibrationRig
+@dataclass(frozen=True)
+class DrivenRig:
+    """A free club driven through its grip; ``grip_m`` > 0 is the rigid root's length."""
+
+    grip_m: float
+    name: str = "driven"
+
+    def __post_init__(self) -> None:
+        if not self.grip_m > 0.0:
+            raise ValueError("a driven rig needs a rigid grip body: grip_m > 0")
+
+    @property
+    def root_m(self) -> float:
+        return self.grip_m
+
+    @property
+    def clamped(self) -> bool:
+        return False
+
+
+Rig = CantileverRig | FreeVibrationRig | DrivenRig

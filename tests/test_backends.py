@@ -204,3 +204,80 @@ def test_head_twist_at_cg_and_face_centre_while_vibrating(name):
     # The face centre is ahead of the CG by the CG depth plus the face progression.
     assert np.linalg.norm(r) == pytest.approx(
         doc.head.cg_offset_from_hosel.depth_rearward_m + doc.head.face_progression_m, rel=1e-9)
+
+
+def _driven(name, settings=None):
+    from interchange.rigs import DrivenRig
+
+    doc = _example()
+    backend = _backend(name)
+    model = build_club_model(doc, segments=N, root_m=doc.grip.length_m)
+    return backend.build(model, DrivenRig(doc.grip.length_m), settings)
+
+
+@pytest.mark.parametrize("name", BACKENDS)
+def test_driven_grip_obeys_the_momentum_balance(name):
+    """A free club pushed at the butt: linear momentum = F t; torqued: angular momentum about
+    the CoM = τ t. Both integrators are first order, so the balance holds to O(h): measured
+    0.24 % (force) and 0.7 % (torque) of F t, τ t after 0.2 s at 1e-4 s, in both engines."""
+    plant = _driven(name)
+    force = np.array([0.0, 2.0, 0.5])
+    plant.set_grip_load(force, np.zeros(3))
+    plant.advance_to(0.2)
+    linear, _ = plant.momentum_in_world()
+    np.testing.assert_allclose(linear, 0.2 * force, rtol=0, atol=5e-3 * np.linalg.norm(0.2 * force))
+    plant.reset()
+    torque = np.array([0.1, 0.0, 0.2])
+    plant.set_grip_load(np.zeros(3), torque)
+    plant.advance_to(0.2)
+    linear, angular = plant.momentum_in_world()
+    np.testing.assert_allclose(angular, 0.2 * torque, rtol=0,
+                               atol=1e-2 * np.linalg.norm(0.2 * torque))
+    assert np.linalg.norm(linear) < 5e-3
+    # The shaft lags and twists relative to the grip, not relative to the world.
+    deflection = plant.shaft_deflection()
+    assert deflection.lead_lag_m == pytest.approx(-6.585e-3, rel=1e-3)
+    assert deflection.twist_rad == pytest.approx(0.020206, rel=1e-3)
+
+
+def test_mujoco_momentum_error_is_first_order_in_the_step():
+    errors = []
+    for dt in (1e-4, 2.5e-5):
+        plant = _driven("mujoco", NumericalSettings("mjINT_DISCRETE", dt, "implicit", "implicit"))
+        plant.set_grip_load(np.zeros(3), np.array([0.1, 0.0, 0.2]))
+        plant.advance_to(0.2)
+        errors.append(np.linalg.norm(plant.momentum_in_world()[1] - [0.02, 0.0, 0.04]))
+    assert 3.5 < errors[0] / errors[1] < 4.5
+
+
+def test_grip_loads_need_a_driven_rig():
+    plant = _plant("mujoco", _uniform(), 0.0)
+    with pytest.raises(ValueError, match="driven rig"):
+        plant.set_grip_load(np.ones(3), np.zeros(3))
+
+
+@pytest.mark.parametrize("name", BACKENDS)
+def test_driven_by_a_time_varying_control(name):
+    # u(t) = a torque ramp about z_B held per 10 ms interval: H(t) = Σ τ(t_k) Δt exactly for
+    # a rigid body; the flexible club follows to the integrator's first-order error.
+    from conformance.procedures import run_driven
+
+    plant = _driven(name)
+    times = np.arange(1, 11) * 0.01
+    samples = run_driven(plant, lambda t: (np.zeros(3), np.array([0.0, 0.0, 2.0 * t])), times)
+    impulse = sum(2.0 * t * 0.01 for t in times - 0.01)
+    assert samples[-1]["time_s"] == pytest.approx(0.1, abs=1e-12)
+    assert samples[-1]["angular_momentum_about_com"][2] == pytest.approx(impulse, rel=5e-3)
+    assert samples[-1]["deflection_m_m_rad"][2] != 0.0
+
+
+@pytest.mark.parametrize("name", BACKENDS)
+def test_elastic_energy_at_equilibrium_is_half_the_work(name):
+    # Clapeyron: a linear elastic system in equilibrium under a load stores ½ F·δ.
+    plant = _plant(name, _example(), 0.127)
+    r = static_response(plant, (1.0, 0.5, 0.0), (0.0, 0.0, 0.05))
+    work = 1.0 * r.tip_displacement_m[0] + 0.5 * r.tip_displacement_m[1] \
+        + 0.05 * r.tip_rotation_rad[2]
+    energies = plant.energies_j()
+    assert energies["elastic"] == pytest.approx(0.5 * work, rel=2e-3)
+    assert energies["kinetic"] == pytest.approx(0.0, abs=1e-12)

@@ -74,6 +74,7 @@ def test_backends_lists_each_with_status(capsys):
     (["modal", EXAMPLE, "--segments", "0"], 2, "--segments must be ≥ 1"),
     (["static", EXAMPLE, "--tip-force-n", "1,2"], 2, "three numbers"),
     (["modal", EXAMPLE, "--backend", "nope"], 1, "installed:"),
+    (["static", EXAMPLE], 2, "give --tip-force-n"),
 ])
 def test_bad_options(capsys, argv, status, fragment):
     assert main(argv) == status

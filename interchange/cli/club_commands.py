@@ -120,6 +120,8 @@ def cmd_static(args: argparse.Namespace) -> int:
 
     doc = _document(args.document)
     clamp = _clamp_m(args, doc)
+    if not args.tip_force_n and not args.tip_torque_nm:
+        raise UsageError("give --tip-force-n FX,FY,FZ and/or --tip-torque-nm TX,TY,TZ")
     force = parse_xyz(args.tip_force_n, "--tip-force-n") if args.tip_force_n else np.zeros(3)
     torque = (parse_xyz(args.tip_torque_nm, "--tip-torque-nm") if args.tip_torque_nm
               else np.zeros(3))

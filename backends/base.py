@@ -17,7 +17,7 @@ import numpy as np
 from interchange.club_model import ClubModel
 from interchange.errors import InterchangeError
 from interchange.rigs import Rig
-from interchange.spatial import RigidTransform, ShaftDeflection, shaft_deflection
+from interchange.spatial import RigidTransform, ShaftDeflection, cross3, shaft_deflection
 
 __all__ = ["NumericalSettings", "Plant", "Backend", "BackendUnavailableError",
            "SimulationError", "REGISTRY", "available_backends", "get_backend", "backend_status",
@@ -69,6 +69,8 @@ class Plant(Protocol):
     def settle(self, tolerance_rad: float = 1e-9, max_time_s: float = 30.0) -> None:
         """Integrate with extra damping until the joint angles stop changing (static solve)."""
     def tip_pose_in_world(self) -> RigidTransform: ...
+    def segment_poses_in_world(self) -> list[RigidTransform]:
+        """Each shaft segment's frame (origin at its root node, axes of its section)."""
     def butt_pose_in_world(self) -> RigidTransform:
         """The butt frame B (the grip body's frame; the world itself on a clamped rig)."""
     def head_pose_in_world(self) -> RigidTransform:
@@ -125,7 +127,7 @@ def head_twist_at_face_centre(plant: Plant) -> tuple[np.ndarray, np.ndarray]:
     tip = plant.tip_pose_in_world()
     r = tip.apply_vector(plant.model.face_centre_from_tip_in_butt_m
                          - plant.model.head.cg_from_tip_in_butt_m)
-    return omega, v_cg + np.cross(omega, r)
+    return omega, v_cg + cross3(omega, r)
 
 
 #: name → (module, pip extra). Modules are imported only when asked for. (PyBullet, DART and

@@ -27,7 +27,7 @@ from backends.base import (SETTLE_DAMPING_ALPHA_S, NumericalSettings, Simulation
                            deflection_of, step_until_at_rest)
 from interchange.club_model import ClubModel
 from interchange.rigs import Rig
-from interchange.spatial import RigidTransform, ShaftDeflection
+from interchange.spatial import RigidTransform, ShaftDeflection, cross3
 
 __all__ = ["BACKEND", "DrakeBackend", "DrakePlant"]
 
@@ -90,6 +90,8 @@ class DrakePlant:
         plant.Finalize()
         self._plant = plant
         self._head = plant.GetBodyByName("head")
+        self._segments = [plant.GetBodyByName(f"segment_{i + 1}")
+                          for i in range(len(model.segments))]
         self._diagram = builder.Build()
         self._simulator = Simulator(self._diagram)
         self._context = self._simulator.get_mutable_context()
@@ -105,15 +107,17 @@ class DrakePlant:
         self._default_q = plant.GetPositions(plant.CreateDefaultContext())
         self._loads = np.zeros((2, 6))  # rows: tip, grip; (force, torque) in world axes
         self._push_loads()
+        self._steps = 0
         self._simulator.Initialize()
 
     # ------------------------------------------------------------------ state and loads
     @property
     def time_s(self) -> float:
-        return float(self._context.get_time())
+        return self._steps * self.settings.time_step_s
 
     def reset(self) -> None:
         self._context.SetTime(0.0)
+        self._steps = 0
         self._plant.SetPositions(self._plant_context, self._default_q)
         self._plant.SetVelocities(self._plant_context, np.zeros(self._plant.num_velocities()))
         self._loads[:] = 0.0
@@ -157,8 +161,17 @@ class DrakePlant:
         self._plant.get_applied_spatial_force_input_port().FixValue(self._plant_context, loads)
 
     def advance_to(self, time_s: float) -> None:
+        # Whole discrete steps. Drake's periodic update at t_k = k·dt (the first at t = 0) sets
+        # the state for [t_k, t_k+1), so the state after n updates is reached just after
+        # t_(n−1); advancing to (n − ½)·dt gets exactly n updates whatever the round-off in t,
+        # and a sample at t = n·dt is the state after n steps, as in MuJoCo.
+        dt = self.settings.time_step_s
+        target = int(round(time_s / dt))
+        if target <= self._steps:
+            return
         try:
-            self._simulator.AdvanceTo(time_s)
+            self._simulator.AdvanceTo((target - 0.5) * dt)
+            self._steps = target
         except RuntimeError as exc:
             raise SimulationError(f"Drake failed at t = {self.time_s:.6g} s: {exc}") from None
         if not np.isfinite(self._plant.GetPositionsAndVelocities(self._plant_context)).all():
@@ -191,7 +204,15 @@ class DrakePlant:
         twist = self._plant.EvalBodySpatialVelocityInWorld(self._plant_context, self._head)
         omega, v_origin = twist.rotational().copy(), twist.translational().copy()
         r = self.tip_pose_in_world().apply_vector(self.model.head.cg_from_tip_in_butt_m)
-        return omega, v_origin + np.cross(omega, r)
+        return omega, v_origin + cross3(omega, r)
+
+    def segment_poses_in_world(self) -> list[RigidTransform]:
+        poses = []
+        for body in self._segments:
+            pose = self._plant.EvalBodyPoseInWorld(self._plant_context, body)
+            poses.append(RigidTransform(pose.rotation().matrix().copy(),
+                                        pose.translation().copy()))
+        return poses
 
     def butt_pose_in_world(self) -> RigidTransform:
         if self._grip is None:

@@ -17,7 +17,7 @@ from backends.base import (SETTLE_DAMPING_ALPHA_S, NumericalSettings, Simulation
                            deflection_of, step_until_at_rest)
 from interchange.club_model import ClubModel
 from interchange.rigs import Rig
-from interchange.spatial import RigidTransform, ShaftDeflection, quat_to_matrix
+from interchange.spatial import RigidTransform, ShaftDeflection, cross3, quat_to_matrix
 
 __all__ = ["BACKEND", "MujocoBackend", "MujocoPlant"]
 
@@ -75,9 +75,13 @@ class MujocoPlant:
         ids = [mujoco.mj_name2id(self._mj, mujoco.mjtObj.mjOBJ_JOINT, n)
                for n in self._joint_names]
         self._hinges = np.array(ids)
+        self._segment_ids = [mujoco.mj_name2id(self._mj, mujoco.mjtObj.mjOBJ_BODY,
+                                               f"segment_{i + 1}")
+                             for i in range(len(model.segments))]
         self._qpos = self._mj.jnt_qposadr[self._hinges]
         self._dofs = self._mj.jnt_dofadr[self._hinges]
         self._loads = np.zeros((2, 6))  # rows: tip, grip; (force, torque) in world axes
+        self._steps = 0
         mujoco.mj_forward(self._mj, self._data)
 
     def _add_hinges(self, body, joint, index: int) -> None:
@@ -94,10 +98,14 @@ class MujocoPlant:
     # ------------------------------------------------------------------ state and loads
     @property
     def time_s(self) -> float:
-        return float(self._data.time)
+        # Counted in whole steps: MuJoCo's own d.time accumulates round-off (0.151 s became
+        # 0.15099999999998 after 1 510 steps), which made round() take one step too few or
+        # too many at some sample times.
+        return self._steps * self.settings.time_step_s
 
     def reset(self) -> None:
         mujoco.mj_resetData(self._mj, self._data)
+        self._steps = 0
         self._loads[:] = 0.0
         self._apply_load()
         mujoco.mj_forward(self._mj, self._data)
@@ -131,7 +139,7 @@ class MujocoPlant:
                 continue
             lever = d.xpos[body] - d.xipos[body]
             d.xfrc_applied[body, :3] = force
-            d.xfrc_applied[body, 3:] = torque + np.cross(lever, force)
+            d.xfrc_applied[body, 3:] = torque + cross3(lever, force)
 
     def _check(self) -> None:
         # MuJoCo resets the state after a bad acceleration, so the warning counter (which
@@ -144,7 +152,8 @@ class MujocoPlant:
 
     def advance_to(self, time_s: float) -> None:
         dt = self.settings.time_step_s
-        steps = max(0, int(round((time_s - self.time_s) / dt)))
+        steps = max(0, int(round(time_s / dt)) - self._steps)
+        self._steps += steps
         if not self._loads[:, :3].any():  # no force whose lever moves: step in C
             self._apply_load()
             if steps:
@@ -156,6 +165,10 @@ class MujocoPlant:
                 if not np.isfinite(self._data.qpos[0]):
                     break
         self._check()
+        # mj_step leaves the derived quantities (xpos, xquat, cvel, ...) at the state *before*
+        # its last step; recompute them so every reading is of the current state (found by the
+        # cross-engine free-vibration comparison: readings lagged Drake's by one step).
+        mujoco.mj_forward(self._mj, self._data)
 
     def settle(self, tolerance_rad: float = 1e-9, max_time_s: float = 30.0) -> None:
         """Static solve: damp near-critically (α = SETTLE_DAMPING_ALPHA_S) and step to rest."""
@@ -172,7 +185,7 @@ class MujocoPlant:
     # ------------------------------------------------------------------------ readings
     def tip_pose_in_world(self) -> RigidTransform:
         d = self._data
-        return RigidTransform(quat_to_matrix(d.xquat[self._head_id]),
+        return RigidTransform(d.xmat[self._head_id].reshape(3, 3).copy(),
                               d.xpos[self._head_id].copy())
 
     def head_pose_in_world(self) -> RigidTransform:
@@ -185,6 +198,12 @@ class MujocoPlant:
         mujoco.mj_objectVelocity(self._mj, self._data, mujoco.mjtObj.mjOBJ_BODY,
                                  self._head_id, out, 0)
         return out[:3].copy(), out[3:].copy()
+
+    def segment_poses_in_world(self) -> list[RigidTransform]:
+        d = self._data
+        mats = d.xmat[self._segment_ids].reshape(-1, 3, 3)
+        return [RigidTransform(r.copy(), p.copy())
+                for r, p in zip(mats, d.xpos[self._segment_ids], strict=True)]
 
     def butt_pose_in_world(self) -> RigidTransform:
         if self.rig.clamped:
@@ -207,8 +226,7 @@ class MujocoPlant:
 
     def momentum_in_world(self) -> tuple[np.ndarray, np.ndarray]:
         """Linear momentum and angular momentum about the club's CoM, world axes."""
-        mujoco.mj_forward(self._mj, self._data)
-        mujoco.mj_subtreeVel(self._mj, self._data)
+        mujoco.mj_subtreeVel(self._mj, self._data)  # positions and cvel are current (advance_to)
         root = self._root_id
         mass = float(self._mj.body_subtreemass[root])
         return (mass * self._data.subtree_linvel[root].copy(),

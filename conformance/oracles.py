@@ -27,6 +27,7 @@ from interchange import beam_closed_form as cf
 from interchange.beam_fe import modes, static_tip_load
 from interchange.club_beam import club_beam_model
 from interchange.models.fitting_document import FittingDocument
+from interchange.spatial import ShaftDeflection, rotation_about_axis, shaft_deflection
 
 __all__ = ["ModalAnswer", "StaticAnswer", "fe_modal", "fe_static", "uniform_tip_force",
            "uniform_tip_moment", "uniform_torsion", "uniform_bending_hz", "uniform_torsion_hz",
@@ -54,6 +55,14 @@ class StaticAnswer:
     tip_rotation_rad: np.ndarray
     source: str
 
+    def deflection(self, length_m: float, handedness: str) -> ShaftDeflection:
+        """Lead/lag, droop and twist of this answer (the rotation vector taken exactly)."""
+        angle = float(np.linalg.norm(self.tip_rotation_rad))
+        rotation = (rotation_about_axis(self.tip_rotation_rad, angle) if angle > 0.0
+                    else np.eye(3))
+        return shaft_deflection(self.tip_displacement_m + [0.0, 0.0, length_m], rotation,
+                                length_m, handedness)
+
 
 def fe_modal(doc: FittingDocument, clamp_m: float, per_kind: int = 2) -> ModalAnswer:
     """FE frequencies of the assembled club clamped over ``clamp_m`` from the butt."""
@@ -68,11 +77,18 @@ def fe_modal(doc: FittingDocument, clamp_m: float, per_kind: int = 2) -> ModalAn
 
 def fe_static(doc: FittingDocument, clamp_m: float, force_in_butt_n=(0.0, 0.0, 0.0),
               torque_in_butt_nm=(0.0, 0.0, 0.0)) -> StaticAnswer:
-    """Small-deflection FE response to a force and torque at the shaft tip point."""
+    """Small-deflection FE response to a force and torque at the shaft tip point.
+
+    The transverse displacement and the rotation are linear; the axial component is the
+    second-order shortening ½∫|w'|² ds of that linear shape (an inextensible shaft's tip moves
+    back by this much), so that a large-rotation equilibrium is compared like with like.
+    """
     r = static_tip_load(club_beam_model(doc, clamp_m=clamp_m), FE_ELEMENTS,
                         force_in_butt_n, torque_in_butt_nm)
-    return StaticAnswer(r.tip_displacement_m, r.tip_rotation_rad,
-                        f"finite elements ({FE_ELEMENTS} elements, interchange.beam_fe)")
+    displacement = r.tip_displacement_m - [0.0, 0.0, r.tip_axial_shortening_m]
+    return StaticAnswer(displacement, r.tip_rotation_rad,
+                        f"finite elements ({FE_ELEMENTS} elements, interchange.beam_fe), "
+                        "with the second-order axial shortening of the tip")
 
 
 def uniform_tip_force(force_n: float, length_m: float, ei_nm2: float) -> tuple[float, float]:

@@ -84,6 +84,10 @@ class StaticResult:
 
     tip_displacement_m: np.ndarray
     tip_rotation_rad: np.ndarray
+    #: Second-order axial shortening of the tip, ½ ∫ (w_x'² + w_y'²) ds (m, ≥ 0): the linear
+    #: solution's inextensible-shaft foreshortening, for comparison with large-rotation
+    #: equilibria (which move the tip back along the shaft by about this much).
+    tip_axial_shortening_m: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -176,7 +180,25 @@ def static_tip_load(model: BeamModel, n_elements: int, force_in_butt_n=(0.0, 0.0
     q = np.linalg.solve(k, f)
     tip = q[t0:]
     return StaticResult(tip_displacement_m=np.array([tip[_UX], tip[_UY], 0.0]),
-                        tip_rotation_rad=np.array([tip[_RX], tip[_RY], tip[_RZ]]))
+                        tip_rotation_rad=np.array([tip[_RX], tip[_RY], tip[_RZ]]),
+                        tip_axial_shortening_m=_axial_shortening(model, n_elements, q))
+
+
+def _axial_shortening(model: BeamModel, n_elements: int, q_free: np.ndarray) -> float:
+    """½ ∫ |w'|² ds of the Hermite solution (4-point Gauss: exact for the quartic integrand)."""
+    nodes = np.linspace(model.clamp_m, model.length_m, n_elements + 1)
+    q = np.concatenate([np.zeros(DOFS_PER_NODE), q_free]).reshape(-1, DOFS_PER_NODE)
+    xi = _GAUSS_X
+    d1, d2 = -6 * xi + 6 * xi**2, 1 - 4 * xi + 3 * xi**2
+    d3, d4 = 6 * xi - 6 * xi**2, -2 * xi + 3 * xi**2
+    total = 0.0
+    for e in range(n_elements):
+        h = nodes[e + 1] - nodes[e]
+        a, b = q[e], q[e + 1]
+        for u, slope0, slope1 in ((_UX, a[_RY], b[_RY]), (_UY, -a[_RX], -b[_RX])):
+            w1 = (d1 * a[u] + d2 * h * slope0 + d3 * b[u] + d4 * h * slope1) / h
+            total += 0.5 * h * float(_GAUSS_W @ (w1 * w1))
+    return total
 
 
 def modes(model: BeamModel, n_elements: int, count: int = 6) -> list[Mode]:

@@ -11,15 +11,14 @@ one-part manifest through :func:`single_mesh_manifest`.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, Sequence
 
 import numpy as np
 
-from interchange.errors import DocumentError, InterchangeError, Violation
-from interchange.jsonio import pointer_join, read_json_file
+from interchange.errors import DocumentError, Violation
+from interchange.jsonio import pointer_join, read_json_file, read_toml_file
 from interchange.materials import MATERIALS
 from interchange.validation import schema_violations
 
@@ -96,12 +95,7 @@ def parse_axis(value: Any, what: str) -> np.ndarray:
 
 def _read(path: Path) -> Any:
     if path.suffix.lower() == ".toml":
-        try:
-            return tomllib.loads(path.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise InterchangeError(f"{path}: cannot read file: {exc.strerror or exc}") from None
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise InterchangeError(f"{path}: malformed TOML: {exc}") from None
+        return read_toml_file(path, "manifest")
     return read_json_file(path)
 
 

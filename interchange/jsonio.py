@@ -14,7 +14,7 @@ from typing import Any
 
 from interchange.errors import DocumentError, InterchangeError, JsonSyntaxError, Violation
 
-__all__ = ["parse_json", "read_json_file", "pointer_join", "iter_nonfinite"]
+__all__ = ["read_toml_file", "parse_json", "read_json_file", "pointer_join", "iter_nonfinite"]
 
 
 class _DuplicateKey(ValueError):
@@ -80,6 +80,19 @@ def parse_json(text: str, source: str = "<string>") -> Any:
         raise DocumentError(source, [Violation(p, "number must be finite (overflows float64)",
                                                float("inf")) for p in bad])
     return value
+
+
+def read_toml_file(path: str | Path, what: str = "file") -> dict[str, Any]:
+    """Read a UTF-8 TOML file; errors name the file (and say what it was meant to be)."""
+    import tomllib
+
+    path = Path(path)
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise InterchangeError(f"{path}: cannot read {what}: {exc.strerror or exc}") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InterchangeError(f"{path}: malformed TOML: {exc}") from None
 
 
 def read_json_file(path: str | Path) -> Any:

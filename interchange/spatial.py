@@ -29,10 +29,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 __all__ = [
-    "WORLD_RIGHT", "WORLD_TARGET", "WORLD_UP", "skew", "shift_twist", "twist_shift_matrix",
+    "WORLD_RIGHT", "WORLD_TARGET", "WORLD_UP", "cross3", "skew", "shift_twist", "twist_shift_matrix",
     "RigidTransform", "rotation_about_axis", "rot_x", "rot_y", "rot_z", "quat_to_matrix",
-    "matrix_to_quat", "canonical_quat", "quat_multiply", "quat_conjugate", "quat_wxyz_to_xyzw",
-    "quat_xyzw_to_wxyz", "rotation_vector", "twist_angle_about", "toe_sign", "MIRROR_Y",
+    "matrix_to_quat", "matrices_to_quats", "canonical_quat", "quat_multiply", "quat_conjugate",
+    "quat_wxyz_to_xyzw", "quat_xyzw_to_wxyz", "rotation_vector", "twist_angle_about", "toe_sign", "MIRROR_Y",
     "mirror_vector", "mirror_pseudovector", "mirror_inertia", "mirror_rotation",
     "document_vector_to_head", "document_inertia_to_head", "cg_offset_in_head",
     "head_frame_at_address", "butt_frame_in_head", "hosel_adapter_rotation",
@@ -44,6 +44,14 @@ Handedness = Literal["right", "left"]
 WORLD_RIGHT = np.array([1.0, 0.0, 0.0])   # X: to the right, looking down the target line
 WORLD_TARGET = np.array([0.0, 1.0, 0.0])  # Y: along the target line
 WORLD_UP = np.array([0.0, 0.0, 1.0])      # Z: up
+
+
+def cross3(a: ArrayLike, b: ArrayLike) -> np.ndarray:
+    """a × b of two 3-vectors: ``np.cross`` without its per-call overhead (~10x faster for
+    single vectors, which is what per-step and per-sample readings need)."""
+    a0, a1, a2 = (float(x) for x in a)
+    b0, b1, b2 = (float(x) for x in b)
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
 def skew(v: ArrayLike) -> np.ndarray:
@@ -179,6 +187,30 @@ def matrix_to_quat(r: ArrayLike) -> np.ndarray:
         s = 2.0 * math.sqrt(max(1.0 - m[0, 0] - m[1, 1] + m[2, 2], 0.0))
         q = ((m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s)
     return canonical_quat(q)
+
+
+def matrices_to_quats(r: ArrayLike) -> np.ndarray:
+    """:func:`matrix_to_quat` of every matrix in an (..., 3, 3) array, vectorised: (..., 4)."""
+    m = np.asarray(r, float)
+    shape = m.shape[:-2]
+    m = m.reshape(-1, 3, 3)
+    m00, m11, m22 = m[:, 0, 0], m[:, 1, 1], m[:, 2, 2]
+    trace = m00 + m11 + m22
+    choice = np.argmax(np.stack([trace, m00, m11, m22], axis=1), axis=1)
+    d21, d02, d10 = m[:, 2, 1] - m[:, 1, 2], m[:, 0, 2] - m[:, 2, 0], m[:, 1, 0] - m[:, 0, 1]
+    s01, s02, s12 = m[:, 0, 1] + m[:, 1, 0], m[:, 0, 2] + m[:, 2, 0], m[:, 1, 2] + m[:, 2, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = [2.0 * np.sqrt(np.maximum(x, 0.0)) for x in
+             (1.0 + trace, 1.0 + m00 - m11 - m22, 1.0 - m00 + m11 - m22, 1.0 - m00 - m11 + m22)]
+        cases = [np.stack([0.25 * s[0], d21 / s[0], d02 / s[0], d10 / s[0]], axis=1),
+                 np.stack([d21 / s[1], 0.25 * s[1], s01 / s[1], s02 / s[1]], axis=1),
+                 np.stack([d02 / s[2], s01 / s[2], 0.25 * s[2], s12 / s[2]], axis=1),
+                 np.stack([d10 / s[3], s02 / s[3], s12 / s[3], 0.25 * s[3]], axis=1)]
+    q = np.choose(choice[:, None], cases)
+    q /= np.linalg.norm(q, axis=1)[:, None]
+    first = np.argmax(q != 0.0, axis=1)  # canonical sign: first non-zero component positive
+    q *= np.where(q[np.arange(len(q)), first] < 0.0, -1.0, 1.0)[:, None]
+    return q.reshape(shape + (4,))
 
 
 def quat_multiply(a: ArrayLike, b: ArrayLike) -> np.ndarray:

@@ -33,6 +33,11 @@ SCHEMA_FILES: dict[str, str] = {
     "swing-sim/delivery-trajectory/v1": "delivery-trajectory.v1.schema.json",
     "golf-club/fitting-report/v1": "fitting-report.v1.schema.json",
     "interchange/head-manifest/v1": "head-manifest.v1.schema.json",
+    "interchange/conformance-scenario/v1": "conformance-scenario.v1.schema.json",
+    "interchange/conformance-budgets/v1": "conformance-budgets.v1.schema.json",
+    "interchange/conformance-comparison/v1": "conformance-comparison.v1.schema.json",
+    "interchange/conformance-result/v1": "conformance-result.v1.schema.json",
+    "foxglove.FrameTransform": "foxglove-frame-transform.schema.json",
 }
 
 

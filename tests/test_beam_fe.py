@@ -105,3 +105,17 @@ def test_example_club_modes_converge_and_stay_accurate_at_high_n():
     f320 = [m.frequency_hz for m in modes(model, 320, 3)]
     np.testing.assert_allclose(f320[:2], f80[:2], rtol=1e-6)
     assert abs(f320[2] - f80[2]) / f80[2] < 2e-5  # torsion (linear elements) converges as 1/N²
+
+
+def test_second_order_axial_shortening_of_a_uniform_cantilever():
+    # ½∫w'² ds of the tip-loaded cantilever w = P x²(3L − x)/6EI is (3/5) δ²/L exactly.
+    from interchange.beam_fe import BeamModel, static_tip_load
+
+    def const(value):
+        return lambda s: value + 0.0 * np.asarray(s, float)
+    model = BeamModel(length_m=1.0, clamp_m=0.0, ei_nm2=const(30.0), gj_nm2=const(12.0),
+                      linear_mass_kg_m=const(0.05), polar_mass_kg_m=const(1e-6), tip=None,
+                      breakpoints_m=())
+    r = static_tip_load(model, 20, (0.6, 0.8, 0.0))
+    delta = float(np.linalg.norm(r.tip_displacement_m))
+    assert r.tip_axial_shortening_m == pytest.approx(0.6 * delta**2, rel=1e-12)

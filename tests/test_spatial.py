@@ -190,3 +190,18 @@ def test_deflection_mirrors_with_handedness(disp, phi, h):
     assert a.lead_lag_m == pytest.approx(b.lead_lag_m)
     assert a.droop_m == pytest.approx(b.droop_m)
     assert a.twist_rad == pytest.approx(b.twist_rad)
+
+
+@settings(max_examples=30)
+@given(st.lists(st.tuples(*[st.floats(-1, 1)] * 4).filter(lambda q: sum(c * c for c in q) > 1e-3),
+                min_size=1, max_size=8))
+def test_vectorised_matrix_to_quat_matches_the_scalar_one(quats):
+    rotations = np.array([sp.quat_to_matrix(q) for q in quats])
+    expected = np.array([sp.matrix_to_quat(r) for r in rotations])
+    np.testing.assert_allclose(sp.matrices_to_quats(rotations), expected, atol=1e-15)
+    np.testing.assert_allclose(sp.matrices_to_quats(np.eye(3)), [1.0, 0.0, 0.0, 0.0])
+
+
+@given(st.tuples(*[st.floats(-1e3, 1e3)] * 3), st.tuples(*[st.floats(-1e3, 1e3)] * 3))
+def test_cross3_is_the_cross_product(a, b):
+    np.testing.assert_allclose(sp.cross3(a, b), np.cross(a, b), rtol=1e-12, atol=1e-9)

@@ -116,7 +116,6 @@ def _static_json(displacement_m, rotation_rad, deflection=None) -> dict[str, Any
 def cmd_static(args: argparse.Namespace) -> int:
     from conformance.oracles import fe_static
     from conformance.procedures import static_response
-    from interchange.spatial import rotation_about_axis, shaft_deflection
 
     doc = _document(args.document)
     clamp = _clamp_m(args, doc)
@@ -126,11 +125,7 @@ def cmd_static(args: argparse.Namespace) -> int:
     torque = (parse_xyz(args.tip_torque_nm, "--tip-torque-nm") if args.tip_torque_nm
               else np.zeros(3))
     oracle = fe_static(doc, clamp, force, torque)
-    angle = float(np.linalg.norm(oracle.tip_rotation_rad))
-    rot = (rotation_about_axis(oracle.tip_rotation_rad, angle) if angle > 0.0 else np.eye(3))
-    oracle_deflection = shaft_deflection(oracle.tip_displacement_m + [0, 0,
-                                         doc.shaft.total_length_m], rot,
-                                         doc.shaft.total_length_m, doc.metadata.handedness)
+    oracle_deflection = oracle.deflection(doc.shaft.total_length_m, doc.metadata.handedness)
     data: dict[str, Any] = {"document": args.document, "clamp_mm": clamp * 1e3,
                             "tip_force_n": force.tolist(), "tip_torque_nm": torque.tolist(),
                             "frame": "butt section: z butt→tip, x toward the face normal, "

@@ -13,6 +13,7 @@ from typing import Any
 from interchange import canonical_json, wire
 from interchange._version import __version__
 from interchange.atomic_io import atomic_write_bytes
+from interchange.cli.options import write_output
 from interchange.errors import (DocumentError, InterchangeError, JsonSyntaxError,
                                 UnknownWireVersionError, UsageError)
 from interchange.jsonio import read_json_file
@@ -80,14 +81,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
 def cmd_canonicalize(args: argparse.Namespace) -> int:
     model = wire.load(args.input)
     data = wire.dump_bytes(model)
-    if args.output:
-        target = Path(args.output)
-        if not target.parent.is_dir():
-            raise UsageError(f"{target}: output directory {target.parent} does not exist")
-        atomic_write_bytes(target, data)
-    else:
-        sys.stdout.buffer.write(data)
-        sys.stdout.flush()
+    write_output(data, args.output)
     return 0
 
 

@@ -3,12 +3,27 @@
 from __future__ import annotations
 
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 
+from interchange.atomic_io import atomic_write_bytes
 from interchange.errors import UsageError
 
-__all__ = ["parse_xyz"]
+__all__ = ["parse_xyz", "write_output"]
+
+
+def write_output(data: bytes, output: str | None) -> None:
+    """Write ``data`` atomically to ``output``, or to standard output when it is None."""
+    if output:
+        target = Path(output)
+        if not target.resolve().parent.is_dir():
+            raise UsageError(f"{target}: output directory {target.parent} does not exist")
+        atomic_write_bytes(target, data)
+    else:
+        sys.stdout.buffer.write(data)
+        sys.stdout.flush()
 
 
 def parse_xyz(text: str, what: str) -> np.ndarray:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from interchange._version import __version__
-from interchange.cli import club_commands, commands, inertia_commands
+from interchange.cli import club_commands, commands, conform_commands, inertia_commands
 from interchange.club_beam import FREQUENCY_CLAMP_M
 from interchange.club_model import DEFAULT_SEGMENTS
 from interchange.materials import MATERIALS
@@ -132,6 +132,38 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("backends", help="list the engine backends, installed or not")
     _add_format(p)
     p.set_defaults(handler=club_commands.cmd_backends)
+
+    p = sub.add_parser("conform", help="run the conformance scenarios on the engines and judge "
+                                       "them against oracles and each other",
+                       description="Run each scenario (conformance/scenarios/) on each backend, "
+                                   "normalise the results to delivery trajectories, diff them "
+                                   "against the oracles and between backends, and judge every "
+                                   "diff against the tolerance budgets. Exit 0 when all are "
+                                   "within budget, 1 when any is over, 2 on a usage or setup "
+                                   "error.")
+    p.add_argument("--backends", metavar="LIST|all",
+                   help="comma-separated backends, or 'all' (default: every installed one)")
+    p.add_argument("--scenarios", metavar="LIST",
+                   help="comma-separated scenario names or .toml paths (default: all bundled)")
+    p.add_argument("--budgets", metavar="FILE", help="budgets TOML (default: the bundled one)")
+    p.add_argument("--archive", metavar="OUT.mcap", help="write an MCAP archive of the run")
+    p.add_argument("--junit", metavar="FILE", help="write JUnit XML, one case per comparison")
+    _add_format(p)
+    p.set_defaults(handler=conform_commands.cmd_conform)
+
+    p = sub.add_parser("archive", help="inspect or export a conformance MCAP archive")
+    archive_sub = p.add_subparsers(dest="archive_command", required=True, metavar="ACTION")
+    q = archive_sub.add_parser("info", help="summarise an archive")
+    q.add_argument("archive", metavar="RUN.mcap")
+    _add_format(q)
+    q.set_defaults(handler=conform_commands.cmd_archive_info)
+    q = archive_sub.add_parser("export", help="write one archived trajectory as a "
+                                              "delivery-trajectory v1 document")
+    q.add_argument("archive", metavar="RUN.mcap")
+    q.add_argument("--scenario", required=True)
+    q.add_argument("--backend", required=True)
+    q.add_argument("-o", "--output", metavar="FILE", help="output file (default: stdout)")
+    q.set_defaults(handler=conform_commands.cmd_archive_export)
 
     p = sub.add_parser("version", help="print versions of interchange and its dependencies")
     _add_format(p)

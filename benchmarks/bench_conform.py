@@ -1,0 +1,106 @@
+"""Benchmark: the conformance runner's overhead over the engines' bare stepping.
+
+In one process (imports done first, so neither side pays for them): (1) the bare stepping of
+every bundled scenario on every installed backend — the same settles, sample-by-sample advances
+and load updates, with no readings, oracles, comparisons or output; (2) ``interchange conform``
+on the same scenarios and backends, without and with ``--archive``. Prints the wall times and
+the ratios conform / bare (target ≤ 1.10 without the archive), each the minimum over
+``--repeat`` alternating measurements. Not a test: the figures in
+docs/conformance.md come from this script.
+
+    python benchmarks/bench_conform.py [--backends mujoco,drake]
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import os
+import tempfile
+import time
+
+import numpy as np
+
+from backends.base import available_backends, get_backend
+from conformance import runner
+from conformance.runner import _rig
+from conformance.scenario import default_scenarios
+from interchange.cli import main as cli_main
+from interchange.club_model import build_club_model
+
+
+def bare_stepping_s(scenario, backend_name: str) -> float:
+    backend = get_backend(backend_name)
+    rig = _rig(scenario)
+    plant = backend.build(build_club_model(scenario.document, segments=scenario.segments,
+                                           root_m=rig.root_m), rig)
+    start = time.perf_counter()
+    if scenario.procedure in ("static", "free_vibration"):
+        plant.reset()
+        plant.set_tip_load(scenario.tip_force_n, scenario.tip_torque_nm)
+        plant.settle()
+    if scenario.procedure == "free_vibration":
+        plant.set_tip_load(np.zeros(3), np.zeros(3))
+        origin = plant.time_s
+        for t in origin + scenario.sample_times_s():
+            plant.advance_to(float(t))
+    if scenario.procedure == "driven":
+        plant.reset()
+        for t in scenario.sample_times_s():
+            plant.set_grip_load(np.zeros(3), scenario.grip_torque_rate_nm_s * plant.time_s)
+            plant.advance_to(float(t))
+    return time.perf_counter() - start
+
+
+def conform_s(backends: list[str], archive: str | None) -> tuple[float, float]:
+    """(wall time of the whole conform command, time it spent stepping the engines)."""
+    argv = ["conform", "--backends", ",".join(backends), "--format", "json"]
+    if archive:
+        argv += ["--archive", archive]
+    stepping = []
+    real = runner.run_one
+
+    def counted(*a, **kw):
+        out = real(*a, **kw)
+        stepping.append(out.engine_time_s)
+        return out
+    runner.run_one = counted
+    try:
+        start = time.perf_counter()
+        with contextlib.redirect_stdout(io.StringIO()):
+            status = cli_main(argv)
+        elapsed = time.perf_counter() - start
+    finally:
+        runner.run_one = real
+    if status != 0:
+        raise SystemExit(f"conform exited {status}")
+    return elapsed, sum(stepping)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--backends", default=",".join(available_backends()))
+    parser.add_argument("--repeat", type=int, default=3,
+                        help="alternate the measurements this many times; report the minima")
+    args = parser.parse_args()
+    names = args.backends.split(",")
+    scenarios = default_scenarios()
+    bares, plains, archiveds = [], [], []
+    for _ in range(args.repeat):  # alternating, so that machine drift hits both sides alike
+        bares.append(sum(bare_stepping_s(s, n) for s in scenarios for n in names))
+        plains.append(conform_s(names, None))
+        with tempfile.TemporaryDirectory() as tmp:
+            archiveds.append(conform_s(names, os.path.join(tmp, "run.mcap")))
+    bare = min(bares)
+    print(f"{len(scenarios)} scenarios × {len(names)} backends ({', '.join(names)}), "
+          f"min of {args.repeat}")
+    print(f"bare stepping (separate)   {bare:7.2f} s")
+    for label, runs in (("conform", plains), ("conform --archive", archiveds)):
+        wall, stepping = min(runs)
+        print(f"{label:<26} {wall:7.2f} s   / bare {wall / bare:.3f}   / its own stepping "
+              f"({stepping:.2f} s, same run) {wall / stepping:.3f}")
+
+
+if __name__ == "__main__":
+    main()

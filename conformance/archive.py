@@ -1,0 +1,234 @@
+"""MCAP archives of conformance runs: write incrementally, finish even when interrupted; read back.
+
+One file per run (JSON-encoded messages, ``jsonschema`` schemas from ``schemas/``):
+
+* ``/conformance/<scenario>/<backend>/trajectory`` — the normalised trajectory, one
+  ``swing-sim/delivery-trajectory/v1`` document per message;
+* ``/conformance/<scenario>/<backend>/result`` — scalar results (``interchange/conformance-result/v1``);
+* ``/conformance/<scenario>/<backend>/tf`` — ``foxglove.FrameTransform`` of the head and of each
+  shaft segment at every sample, for replay in Foxglove;
+* ``/conformance/comparisons`` — every diff with its verdict
+  (``interchange/conformance-comparison/v1``);
+* metadata ``interchange`` (project version, git revision), ``inputs`` (SHA-256 of every input
+  document, the budgets file and the scenario files), ``engine/<name>`` (version and settings),
+  and ``status`` (complete or not, what finished, why it stopped);
+* the input documents as attachments.
+
+The file is written to a temporary name and renamed when finished, so a path never holds a
+half-written archive; an interrupted run is finished with ``status.complete = "false"``. No wall
+clock enters the file: the same run gives the same bytes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import subprocess
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from mcap.reader import make_reader
+from mcap.writer import CompressionType, Writer
+
+from conformance.runner import RunOutput, Verdict
+from conformance.scenario import Scenario
+from conformance.trajectory import trajectory_json
+from interchange import canonical_json, wire
+from interchange._version import __version__
+from interchange.errors import InterchangeError
+from interchange.spatial import matrices_to_quats
+from interchange.validation import schema_for
+
+__all__ = ["ArchiveWriter", "archive_info", "export_trajectory", "git_revision"]
+
+_SCHEMAS = {"trajectory": "swing-sim/delivery-trajectory/v1",
+            "result": "interchange/conformance-result/v1",
+            "comparison": "interchange/conformance-comparison/v1",
+            "tf": "foxglove.FrameTransform"}
+
+
+def git_revision() -> str:
+    """The project's git revision when run from a checkout, else 'unknown'."""
+    root = Path(__file__).resolve().parent.parent
+    try:
+        out = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True,
+                             text=True, timeout=5, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return out.stdout.strip() if out.returncode == 0 and out.stdout.strip() else "unknown"
+
+
+def _ns(t: float) -> int:
+    return int(round(t * 1e9))
+
+
+def _json_bytes(value: Any) -> bytes:
+    """Compact JSON with fixed key order and shortest round-trip floats: deterministic, and
+    ~10x faster than the canonical form for the tens of thousands of pose messages."""
+    return json.dumps(value, separators=(",", ":"), ensure_ascii=False,
+                      allow_nan=False).encode("utf-8")
+
+
+def _vector(value) -> Any:
+    array = np.asarray(value, float)
+    return float(array) if array.ndim == 0 else [float(x) for x in array]
+
+
+class ArchiveWriter:
+    """Incremental MCAP writer; :meth:`close` always leaves a readable file at ``path``."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        if not self.path.parent.is_dir():
+            raise InterchangeError(f"{self.path}: directory {self.path.parent} does not exist")
+        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp",
+                                   dir=self.path.parent)
+        self._tmp = Path(tmp)
+        self._file = os.fdopen(fd, "wb")
+        self._writer = Writer(self._file, compression=CompressionType.ZSTD)
+        self._writer.start(profile="interchange", library=f"interchange {__version__}")
+        self._schema_ids = {kind: self._writer.register_schema(
+            name=name, encoding="jsonschema", data=_json_bytes(schema_for(name)))
+            for kind, name in _SCHEMAS.items()}
+        self._channels: dict[str, int] = {}
+        self._sequence = 0
+        self.finished: list[str] = []
+        self._writer.add_metadata("interchange", {"version": __version__,
+                                                  "git_revision": git_revision()})
+
+    def _channel(self, topic: str, kind: str, **meta: str) -> int:
+        if topic not in self._channels:
+            self._channels[topic] = self._writer.register_channel(
+                topic=topic, message_encoding="json", schema_id=self._schema_ids[kind],
+                metadata=dict(meta))
+        return self._channels[topic]
+
+    def _message(self, topic: str, kind: str, log_time_s: float, value: Any, **meta: str) -> None:
+        channel = self._channel(topic, kind, **meta)
+        self._sequence += 1
+        t = _ns(log_time_s)
+        self._writer.add_message(channel_id=channel, log_time=t, publish_time=t,
+                                 data=_json_bytes(value), sequence=self._sequence)
+
+    def add_inputs(self, scenarios: list[Scenario], budgets_path: str) -> None:
+        digests: dict[str, str] = {}
+        attached: set[str] = set()
+        for sc in scenarios:
+            digests[f"document:{sc.document_ref}"] = hashlib.sha256(sc.document_bytes).hexdigest()
+            digests[f"scenario:{sc.name}"] = hashlib.sha256(
+                Path(sc.source).read_bytes()).hexdigest()
+            if sc.document_ref not in attached:
+                attached.add(sc.document_ref)
+                self._writer.add_attachment(create_time=0, log_time=0, name=sc.document_ref,
+                                            media_type="application/json",
+                                            data=sc.document_bytes)
+        digests["budgets"] = hashlib.sha256(Path(budgets_path).read_bytes()).hexdigest()
+        self._writer.add_metadata("inputs", dict(sorted(digests.items())))
+
+    def add_engine(self, name: str, version: str, settings: dict[str, Any]) -> None:
+        self._writer.add_metadata(f"engine/{name}", {"version": version,
+                                                     "settings": canonical_json.dumps(settings)})
+
+    def add_output(self, scenario: Scenario, out: RunOutput, compatible_with: list[str]) -> None:
+        base = f"/conformance/{scenario.name}/{out.backend}"
+        meta = {"scenario": scenario.name, "backend": out.backend}
+        # Scalars and static 3-vectors; time series go into the trajectory and tf topics.
+        per_sample = out.recording is not None
+        scalars = {q: _vector(v) for q, v in out.values.items()
+                   if np.ndim(v) == 0 or (np.ndim(v) == 1 and not per_sample)}
+        self._message(f"{base}/result", "result", 0.0, {
+            "scenario": scenario.name, "backend": out.backend, "backend_version": out.version,
+            "settings": out.settings.to_json(), "values": scalars}, **meta)
+        rec = out.recording
+        if rec is not None:
+            doc = trajectory_json(rec, out.backend, out.version, out.settings.integrator,
+                                  out.settings.time_step_s, compatible_with, scenario.name)
+            self._message(f"{base}/trajectory", "trajectory", float(rec.time_s[-1]), doc, **meta)
+            self._poses(f"{base}/tf", out.backend, rec, meta)
+        self.finished.append(f"{scenario.name}/{out.backend}")
+
+    def _poses(self, topic: str, backend: str, rec, meta: dict[str, str]) -> None:
+        """foxglove.FrameTransform of the head and each segment at every sample."""
+        names = ["head"] + [f"segment_{j + 1}" for j in range(rec.segment_positions.shape[1])]
+        positions = np.concatenate([rec.position[:, None, :], rec.segment_positions],
+                                   axis=1).tolist()  # Python floats: repr is the JSON number
+        quats = matrices_to_quats(np.concatenate([rec.rotation[:, None], rec.segment_rotations],
+                                                 axis=1)).tolist()
+        channel = self._channel(topic, "tf", **meta)
+        for i, t in enumerate(rec.time_s.tolist()):
+            ns = _ns(t)
+            stamp = f'{{"sec":{ns // 1_000_000_000},"nsec":{ns % 1_000_000_000}}}'
+            for j, name in enumerate(names):
+                x, y, z = positions[i][j]
+                w, qx, qy, qz = quats[i][j]
+                data = (f'{{"timestamp":{stamp},"parent_frame_id":"world",'
+                        f'"child_frame_id":"{backend}/{name}","translation":{{"x":{x!r},'
+                        f'"y":{y!r},"z":{z!r}}},"rotation":{{"x":{qx!r},"y":{qy!r},'
+                        f'"z":{qz!r},"w":{w!r}}}}}')
+                self._sequence += 1
+                self._writer.add_message(channel_id=channel, log_time=ns, publish_time=ns,
+                                         data=data.encode("ascii"), sequence=self._sequence)
+
+    def add_verdicts(self, verdicts: list[Verdict]) -> None:
+        for v in verdicts:
+            self._message("/conformance/comparisons", "comparison", 0.0, v.to_json())
+
+    def close(self, complete: bool, reason: str = "") -> Path:
+        """Finish the file (status metadata last) and move it into place."""
+        self._writer.add_metadata("status", {"complete": "true" if complete else "false",
+                                             "finished": json.dumps(self.finished),
+                                             "reason": reason})
+        self._writer.finish()
+        self._file.flush()
+        os.fsync(self._file.fileno())
+        self._file.close()
+        os.replace(self._tmp, self.path)
+        return self.path
+
+
+def _reader(path: str | Path):
+    path = Path(path)
+    if not path.is_file():
+        raise InterchangeError(f"{path}: no such archive")
+    return path.open("rb")
+
+
+def archive_info(path: str | Path) -> dict[str, Any]:
+    """Summary of an archive: status, metadata, topics with message counts, attachments."""
+    with _reader(path) as stream:
+        try:
+            reader = make_reader(stream)
+            header = reader.get_header()
+            metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+            attachments = [a.name for a in reader.iter_attachments()]
+            counts: dict[str, dict[str, Any]] = {}
+            for schema, channel, _message in reader.iter_messages():
+                row = counts.setdefault(channel.topic, {"schema": schema.name if schema else None,
+                                                        "messages": 0})
+                row["messages"] += 1
+        except Exception as exc:  # the mcap reader raises many types for a damaged file
+            raise InterchangeError(f"{path}: not a readable MCAP archive: {exc}") from None
+    status = metadata.get("status", {})
+    return {"file": str(path), "library": header.library, "profile": header.profile,
+            "complete": status.get("complete") == "true",
+            "finished": json.loads(status.get("finished", "[]")),
+            "reason": status.get("reason", ""), "metadata": metadata,
+            "topics": dict(sorted(counts.items())), "attachments": attachments}
+
+
+def export_trajectory(path: str | Path, scenario: str, backend: str) -> bytes:
+    """The archived trajectory of (scenario, backend) as canonical delivery-trajectory bytes."""
+    topic = f"/conformance/{scenario}/{backend}/trajectory"
+    with _reader(path) as stream:
+        reader = make_reader(stream)
+        for _schema, _channel, message in reader.iter_messages(topics=[topic]):
+            data = json.loads(message.data.decode("utf-8"))
+            return wire.dump_bytes(wire.from_json(data, f"{path}:{topic}"))
+    available = sorted(t for t in archive_info(path)["topics"] if t.endswith("/trajectory"))
+    raise InterchangeError(f"{path}: no trajectory for scenario {scenario!r} on backend "
+                           f"{backend!r}; archived: "
+                           + (", ".join(t.split("/")[2] + "/" + t.split("/")[3]
+                                        for t in available) or "none"))

@@ -1,0 +1,89 @@
+"""The quantities `interchange conform` compares, their units and how their errors are measured.
+
+Kinds:
+
+* ``scalar`` — error |a − b|, scale |b|;
+* ``vector`` — error ‖a − b‖ (Euclidean), scale ‖b‖;
+* ``series`` — a scalar per sample: error max_t |a − b| (RMS reported too), scale max_t |b|;
+* ``vector_series`` — a 3-vector per sample: error max_t ‖a − b‖, scale max_t ‖b‖;
+* ``rotation_series`` — a rotation per sample: error max_t of the angle of R_a R_bᵀ (rad), no
+  relative part (scale 0).
+
+Trajectory quantities are of the head: CG position, head-frame orientation, ω, CG velocity and
+face-centre velocity, in the rig's world frame; lead/lag, droop (m) and twist (rad) of the shaft
+tip relative to the butt section; momenta of the whole club.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Quantity", "QUANTITIES", "error_and_scale"]
+
+
+@dataclass(frozen=True)
+class Quantity:
+    name: str
+    kind: str
+    unit: str
+    description: str
+
+
+QUANTITIES: dict[str, Quantity] = {q.name: q for q in (
+    Quantity("tip_displacement", "vector", "m", "static tip-point displacement, butt frame"),
+    Quantity("tip_rotation", "vector", "rad", "static tip rotation vector, butt frame"),
+    Quantity("bending_x_1", "scalar", "Hz", "first bending frequency toward the face normal"),
+    Quantity("bending_x_2", "scalar", "Hz", "second bending frequency toward the face normal"),
+    Quantity("bending_y_1", "scalar", "Hz", "first bending frequency in the toe plane"),
+    Quantity("bending_y_2", "scalar", "Hz", "second bending frequency in the toe plane"),
+    Quantity("torsion_1", "scalar", "Hz", "first torsion frequency"),
+    Quantity("ring_bending_x", "scalar", "Hz", "ring-down frequency of lead/lag (zero crossings)"),
+    Quantity("ring_torsion", "scalar", "Hz", "ring-down frequency of twist (zero crossings)"),
+    Quantity("position", "vector_series", "m", "head CG position in the world"),
+    Quantity("orientation", "rotation_series", "rad", "head frame orientation in the world"),
+    Quantity("omega", "vector_series", "rad/s", "head angular velocity, world axes"),
+    Quantity("velocity_cg", "vector_series", "m/s", "head CG velocity, world axes"),
+    Quantity("velocity_face_centre", "vector_series", "m/s", "face-centre velocity, world axes"),
+    Quantity("lead_lag", "series", "m", "lead (+) / lag (−) of the shaft tip"),
+    Quantity("droop", "series", "m", "droop of the shaft tip (negative toe-down)"),
+    Quantity("twist", "series", "rad", "twist of the shaft tip (positive closing)"),
+    Quantity("linear_momentum", "vector_series", "kg·m/s", "linear momentum of the club"),
+    Quantity("angular_momentum", "vector_series", "kg·m²/s",
+             "angular momentum of the club about its CoM"),
+)}
+
+
+def _rotation_angles(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Angles of R_a R_bᵀ, via atan2(sin, cos): accurate for small angles too (arccos is not)."""
+    relative = np.einsum("nij,nkj->nik", a, b)
+    cos = (np.trace(relative, axis1=1, axis2=2) - 1.0) / 2.0
+    axial = np.stack([relative[:, 2, 1] - relative[:, 1, 2], relative[:, 0, 2] - relative[:, 2, 0],
+                      relative[:, 1, 0] - relative[:, 0, 1]], axis=1)
+    sin = 0.5 * np.linalg.norm(axial, axis=1)
+    return np.arctan2(sin, cos)
+
+
+def error_and_scale(kind: str, value, reference) -> tuple[float, float, float]:
+    """(max-abs error, RMS error, reference scale) of ``value`` against ``reference``."""
+    a, b = np.asarray(value, float), np.asarray(reference, float)
+    if a.shape != b.shape:
+        raise ValueError(f"shapes differ: {a.shape} vs {b.shape}")
+    if kind == "scalar":
+        e = abs(float(a - b))
+        return e, e, abs(float(b))
+    if kind == "vector":
+        e = float(np.linalg.norm(a - b))
+        return e, e, float(np.linalg.norm(b))
+    if kind == "series":
+        d = np.abs(a - b)
+        return float(d.max()), float(np.sqrt(np.mean(d * d))), float(np.abs(b).max())
+    if kind == "vector_series":
+        d = np.linalg.norm(a - b, axis=1)
+        return (float(d.max()), float(np.sqrt(np.mean(d * d))),
+                float(np.linalg.norm(b, axis=1).max()))
+    if kind == "rotation_series":
+        d = _rotation_angles(a, b)
+        return float(d.max()), float(np.sqrt(np.mean(d * d))), 0.0
+    raise ValueError(f"unknown quantity kind {kind!r}")

@@ -1,0 +1,166 @@
+"""Conformance scenarios as data: TOML files in ``conformance/scenarios/`` (or given paths).
+
+Each file is checked against ``schemas/conformance-scenario.v1.schema.json`` and then for
+consistency (the rig fits the procedure, the quantities exist and the procedure produces them,
+the loads and sampling a procedure needs are given); problems are reported with the file and
+JSON pointer.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from conformance.quantities import QUANTITIES
+from interchange import wire
+from interchange.errors import DocumentError, InterchangeError, Violation
+from interchange.jsonio import read_toml_file
+from interchange.models.fitting_document import FittingDocument
+from interchange.validation import schema_violations
+
+__all__ = ["Scenario", "load_scenario", "default_scenarios", "scenario_names",
+           "SCENARIO_VERSION"]
+
+SCENARIO_VERSION = "interchange/conformance-scenario/v1"
+
+_RIG_OF = {"static": {"cantilever"}, "modal": {"cantilever"},
+           "free_vibration": {"free_vibration"}, "driven": {"driven"}}
+_PRODUCES = {
+    "static": {"tip_displacement", "tip_rotation", "lead_lag", "droop", "twist"},
+    "modal": {"bending_x_1", "bending_x_2", "bending_y_1", "bending_y_2", "torsion_1"},
+    "free_vibration": {"position", "orientation", "omega", "velocity_cg", "velocity_face_centre",
+                       "lead_lag", "droop", "twist", "ring_bending_x", "ring_torsion",
+                       "linear_momentum", "angular_momentum"},
+    "driven": {"position", "orientation", "omega", "velocity_cg", "velocity_face_centre",
+               "lead_lag", "droop", "twist", "linear_momentum", "angular_momentum"},
+}
+_ORACLE_FOR = {"static": {"fe_static", "none"}, "modal": {"fe_modal", "none"},
+               "free_vibration": {"fe_modal", "none"}, "driven": {"momentum", "none"}}
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    name: str
+    description: str
+    source: str
+    document_ref: str
+    document: FittingDocument
+    document_bytes: bytes
+    rig: str
+    clamp_m: float
+    segments: int
+    procedure: str
+    oracle: str
+    quantities: tuple[str, ...]
+    tip_force_n: np.ndarray
+    tip_torque_nm: np.ndarray
+    grip_torque_rate_nm_s: np.ndarray
+    duration_s: float
+    sample_interval_s: float
+
+    def sample_times_s(self) -> np.ndarray:
+        """The common time grid: interval, 2·interval, …, duration."""
+        n = int(round(self.duration_s / self.sample_interval_s))
+        return np.arange(1, n + 1) * self.sample_interval_s
+
+
+def _document(ref: str, base: Path, source: str) -> tuple[FittingDocument, bytes]:
+    if ref.startswith("example:"):
+        name = ref.split(":", 1)[1]
+        item = resources.files("interchange.examples").joinpath(name)
+        if not item.is_file():
+            raise DocumentError(source, [Violation("/document", "no such bundled example", ref)])
+        raw = item.read_bytes()
+        model = wire.loads(raw.decode("utf-8"), ref)
+    else:
+        path = base / ref
+        if not path.is_file():
+            raise DocumentError(source, [Violation("/document", "no such file", str(path))])
+        raw = path.read_bytes()
+        model = wire.load(path)
+    if not isinstance(model, FittingDocument):
+        raise DocumentError(source, [Violation("/document", "must be a fitting document", ref)])
+    return model, raw
+
+
+def _check(data: dict[str, Any]) -> list[Violation]:
+    problems = []
+    procedure = data["procedure"]
+    if data["rig"] not in _RIG_OF[procedure]:
+        problems.append(Violation("/rig", f"procedure {procedure!r} runs on rig "
+                                          f"{' or '.join(sorted(_RIG_OF[procedure]))}",
+                                  data["rig"]))
+    if data["oracle"] not in _ORACLE_FOR[procedure]:
+        problems.append(Violation("/oracle", "must be one of "
+                                  + ", ".join(sorted(_ORACLE_FOR[procedure])), data["oracle"]))
+    for i, q in enumerate(data["quantities"]):
+        if q not in QUANTITIES:
+            problems.append(Violation(f"/quantities/{i}", "unknown quantity; known: "
+                                      + ", ".join(QUANTITIES), q))
+        elif q not in _PRODUCES[procedure]:
+            problems.append(Violation(f"/quantities/{i}", f"not produced by procedure "
+                                      f"{procedure!r}", q))
+    if procedure in ("free_vibration", "driven"):
+        for key in ("duration_s", "sample_interval_s"):
+            if key not in data:
+                problems.append(Violation(f"/{key}", "required by a dynamic procedure", None))
+    if procedure == "driven" and "grip_torque_rate_nm_s" not in data:
+        problems.append(Violation("/grip_torque_rate_nm_s", "required by procedure 'driven'",
+                                  None))
+    if data["rig"] != "driven" and "clamp_mm" not in data:
+        problems.append(Violation("/clamp_mm", "required by a clamped rig", None))
+    return problems
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and check one scenario file."""
+    path = Path(path)
+    data = read_toml_file(path, "scenario")
+    problems = schema_violations(data, SCENARIO_VERSION) or _check(data)
+    if problems:
+        raise DocumentError(str(path), problems)
+    doc, raw = _document(data["document"], path.parent, str(path))
+    zeros = [0.0, 0.0, 0.0]
+    return Scenario(
+        name=data["name"], description=data["description"], source=str(path),
+        document_ref=data["document"], document=doc, document_bytes=raw, rig=data["rig"],
+        clamp_m=float(data.get("clamp_mm", 0.0)) / 1e3, segments=int(data["segments"]),
+        procedure=data["procedure"], oracle=data["oracle"],
+        quantities=tuple(data["quantities"]),
+        tip_force_n=np.array(data.get("tip_force_n", zeros), float),
+        tip_torque_nm=np.array(data.get("tip_torque_nm", zeros), float),
+        grip_torque_rate_nm_s=np.array(data.get("grip_torque_rate_nm_s", zeros), float),
+        duration_s=float(data.get("duration_s", 0.0)),
+        sample_interval_s=float(data.get("sample_interval_s", 0.0)))
+
+
+def _bundled_dir() -> Path:
+    return Path(str(resources.files("conformance").joinpath("scenarios")))
+
+
+def scenario_names() -> list[str]:
+    """Names of the bundled scenarios, in run order."""
+    order = ["static_tip_load", "modes", "free_vibration", "torsion_ring", "driven_torque"]
+    found = sorted(p.stem for p in _bundled_dir().glob("*.toml"))
+    return [n for n in order if n in found] + [n for n in found if n not in order]
+
+
+def default_scenarios(names: list[str] | None = None) -> list[Scenario]:
+    """The bundled scenarios (all, or those named); a name may also be a path to a file."""
+    chosen = names or scenario_names()
+    out = []
+    for name in chosen:
+        path = Path(name)
+        if path.suffix == ".toml" and path.is_file():
+            out.append(load_scenario(path))
+            continue
+        bundled = _bundled_dir() / f"{name}.toml"
+        if not bundled.is_file():
+            raise InterchangeError(f"unknown scenario {name!r}; bundled: "
+                                   f"{', '.join(scenario_names())} (or a path to a .toml file)")
+        out.append(load_scenario(bundled))
+    return out

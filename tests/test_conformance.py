@@ -1,0 +1,165 @@
+"""Conformance building blocks: scenarios and budgets as data, error metrics, resampling,
+normalisation to delivery trajectories, JUnit."""
+
+from __future__ import annotations
+
+import dataclasses
+from xml.etree import ElementTree as ET
+
+import numpy as np
+import pytest
+
+from conformance.budgets import load_budgets
+from conformance.junit import junit_xml
+from conformance.quantities import error_and_scale
+from conformance.runner import Verdict
+from conformance.scenario import default_scenarios, load_scenario, scenario_names
+from conformance.trajectory import Recording, resample, slerp, to_delivery_trajectory
+from interchange.errors import DocumentError, InterchangeError
+from interchange.spatial import matrix_to_quat, quat_to_matrix, rot_z
+
+
+def test_bundled_scenarios_load_and_cover_the_required_cases():
+    scenarios = default_scenarios()
+    assert [s.name for s in scenarios] == scenario_names()
+    procedures = {s.procedure for s in scenarios}
+    assert procedures == {"static", "modal", "free_vibration", "driven"}
+    for s in scenarios:
+        assert s.document.metadata.model_name  # the bundled example club
+        if s.procedure in ("free_vibration", "driven"):
+            assert len(s.sample_times_s()) == round(s.duration_s / s.sample_interval_s)
+
+
+@pytest.mark.parametrize("edit, pointer", [
+    ('procedure = "driven"\n', "/rig"),
+    ('quantities = ["nonsense"]\n', "/quantities/0"),
+    ('quantities = ["position"]\n', "/quantities/0"),
+    ('oracle = "momentum"\n', "/oracle"),
+    ('segments = 0\n', "/segments"),
+])
+def test_scenario_errors_name_the_pointer(tmp_path, edit, pointer):
+    source = (default_scenarios(["static_tip_load"])[0].source)
+    lines = [ln for ln in open(source, encoding="utf-8").read().splitlines(keepends=True)
+             if not ln.startswith(edit.split(" = ")[0] + " =")]
+    path = tmp_path / "bad.toml"
+    path.write_text("".join(lines).replace('document = "example:', edit + 'document = "example:'),
+                    encoding="utf-8")
+    with pytest.raises(DocumentError) as info:
+        load_scenario(path)
+    assert info.value.pointer == pointer
+
+
+def test_unknown_scenario_lists_the_bundled_ones():
+    with pytest.raises(InterchangeError, match="bundled: static_tip_load"):
+        default_scenarios(["nope"])
+
+
+def test_budget_lookup_prefers_the_most_specific_entry(tmp_path):
+    path = tmp_path / "b.toml"
+    path.write_text('''budgets_version = "interchange/conformance-budgets/v1"
+[[budget]]
+scenario = "*"
+quantity = "*"
+against = "backend"
+abs = 0.0
+rel = 1e-3
+reason = "general pairwise entry for the test"
+[[budget]]
+scenario = "modes"
+quantity = "*"
+against = "backend"
+abs = 0.0
+rel = 1e-4
+reason = "scenario-specific entry for the test"
+[[budget]]
+scenario = "modes"
+quantity = "torsion_1"
+backend = "drake"
+against = "backend"
+abs = 1.0
+rel = 0.0
+reason = "backend- and quantity-specific entry"
+''', encoding="utf-8")
+    budgets = load_budgets(path)
+    assert budgets.find("static_tip_load", "twist", ("mujoco", "drake"), "backend").rel == 1e-3
+    assert budgets.find("modes", "bending_x_1", ("mujoco", "drake"), "backend").rel == 1e-4
+    assert budgets.find("modes", "torsion_1", ("mujoco", "drake"), "backend").abs == 1.0
+    assert budgets.find("modes", "torsion_1", ("mujoco",), "backend").rel == 1e-4
+    assert budgets.find("modes", "torsion_1", ("mujoco",), "oracle") is None
+
+
+def test_bundled_budgets_are_valid_and_every_entry_has_a_reason():
+    budgets = load_budgets()
+    assert all(len(e.budget.reason) > 40 for e in budgets._entries)
+
+
+def test_budget_file_errors(tmp_path):
+    path = tmp_path / "b.toml"
+    path.write_text('budgets_version = "interchange/conformance-budgets/v1"\n[[budget]]\n'
+                    'scenario = "*"\nquantity = "*"\nagainst = "oracle"\nabs = -1\nrel = 0\n'
+                    'reason = "negative on purpose"\n', encoding="utf-8")
+    with pytest.raises(DocumentError) as info:
+        load_budgets(path)
+    assert info.value.pointer == "/budget/0/abs"
+
+
+def test_error_metrics():
+    assert error_and_scale("scalar", 1.1, 1.0) == pytest.approx((0.1, 0.1, 1.0))
+    e, rms, scale = error_and_scale("vector_series", [[0, 0, 0], [3, 4, 0]], [[0, 0, 0], [0, 0, 0]])
+    assert (e, rms, scale) == pytest.approx((5.0, np.sqrt(12.5), 0.0))
+    rot_a = np.array([np.eye(3), rot_z(1e-7)])
+    e, _, scale = error_and_scale("rotation_series", rot_a, np.array([np.eye(3)] * 2))
+    assert e == pytest.approx(1e-7, rel=1e-6) and scale == 0.0  # atan2: exact near zero
+
+
+def _recording(times, angle_rate=2.0):
+    n = len(times)
+    rot = np.array([rot_z(angle_rate * t) for t in times])
+    lin = np.outer(times, [1.0, 2.0, 3.0])
+    return Recording(time_s=np.asarray(times, float), position=lin, rotation=rot, omega=lin,
+                     velocity_cg=lin, velocity_face_centre=lin, lead_lag=np.asarray(times) * 2,
+                     droop=np.zeros(n), twist=np.zeros(n), linear_momentum=lin,
+                     angular_momentum=lin, segment_positions=lin[:, None, :],
+                     segment_rotations=rot[:, None])
+
+
+def test_resample_identity_linear_and_slerp():
+    rec = _recording(np.linspace(0.0, 1.0, 11))
+    assert resample(rec, rec.time_s) is rec
+    target = np.array([0.05, 0.5, 0.95])
+    out = resample(rec, target)
+    np.testing.assert_allclose(out.position, np.outer(target, [1, 2, 3]), rtol=1e-14)
+    np.testing.assert_allclose(out.lead_lag, 2 * target, rtol=1e-14)
+    for t, r in zip(target, out.rotation, strict=True):  # constant-rate rotation: slerp exact
+        np.testing.assert_allclose(r, rot_z(2.0 * t), atol=1e-14)
+    np.testing.assert_allclose(out.segment_rotations[:, 0], out.rotation, atol=1e-15)
+    with pytest.raises(ValueError, match="no extrapolation"):
+        resample(rec, np.array([1.5]))
+
+
+def test_slerp_takes_the_shorter_arc():
+    q0 = matrix_to_quat(rot_z(0.1))
+    q1 = -matrix_to_quat(rot_z(0.3))  # same rotation, other hemisphere
+    np.testing.assert_allclose(quat_to_matrix(slerp(q0, q1, 0.5)), rot_z(0.2), atol=1e-15)
+
+
+def test_normalised_trajectory_is_a_valid_document_in_wire_units():
+    rec = _recording(np.linspace(0.01, 0.1, 10))
+    doc = to_delivery_trajectory(rec, "mujoco", "4.0.1", "mjINT_DISCRETE", 1e-4, ["drake"],
+                                 "free_vibration")
+    assert doc.engine_metadata.source_backend == "mujoco 4.0.1"
+    assert doc.engine_metadata.time_step_s == 1e-4
+    assert doc.samples[3].shaft_deflection.lead_lag_m == pytest.approx(rec.lead_lag[3])
+    assert doc.extensions["interchange"]["scenario"] == "free_vibration"
+
+
+def test_junit_has_one_case_per_verdict_and_failures_with_reasons():
+    ok = Verdict("modes", "mujoco", "oracle:fe_modal", "torsion_1", "Hz", 1e-3, 1e-3, 21.5,
+                 4e-2, True, "fine")
+    bad = dataclasses.replace(ok, quantity="bending_x_1", error=1.0, passed=False,
+                              reason="too far")
+    root = ET.fromstring(junit_xml([ok, bad, Verdict.failed_run("modes", "drake", "blew up")]))
+    cases = root.findall(".//testcase")
+    assert len(cases) == 3 and root.get("failures") == "2"
+    failure = cases[1].find("failure")
+    assert "1 Hz > budget 0.04 Hz" in failure.get("message") and failure.text == "too far"

@@ -130,11 +130,11 @@ def head_twist_at_face_centre(plant: Plant) -> tuple[np.ndarray, np.ndarray]:
     return omega, v_cg + cross3(omega, r)
 
 
-#: name → (module, pip extra). Modules are imported only when asked for. (PyBullet, DART and
-#: OpenSim adapters are the subject of a later issue and are not registered yet.)
+#: name → (module, pip extra). Modules are imported only when asked for.
 REGISTRY: dict[str, tuple[str, str]] = {
     "mujoco": ("backends.mujoco_backend", "mujoco"),
     "drake": ("backends.drake_backend", "drake"),
+    "dart": ("backends.dart_backend", "dart"),
 }
 
 

@@ -20,7 +20,7 @@ from interchange.rigs import CantileverRig, FreeVibrationRig
 from interchange.shaft_profile import ShaftProfile
 from tests.conftest import crafted_club, example_json, require_module
 
-ENGINE_MODULES = {"mujoco": "mujoco", "drake": "pydrake"}
+ENGINE_MODULES = {"mujoco": "mujoco", "drake": "pydrake", "dart": "dartpy"}
 BACKENDS = list(ENGINE_MODULES)
 N = 20
 

@@ -66,7 +66,7 @@ class Plant(Protocol):
         """Linear momentum, and angular momentum about the club's CoM (world axes)."""
     def advance_to(self, time_s: float) -> None:
         """Integrate to ``time_s``; raises :class:`SimulationError` on a blow-up."""
-    def settle(self, tolerance_rad: float = 1e-9, max_time_s: float = 30.0) -> None:
+    def settle(self, tolerance_rad: float = 1e-12, max_time_s: float = 30.0) -> None:
         """Integrate with extra damping until the joint angles stop changing (static solve)."""
     def tip_pose_in_world(self) -> RigidTransform: ...
     def segment_poses_in_world(self) -> list[RigidTransform]:

@@ -129,7 +129,7 @@ class DartPlant:
             raise SimulationError(f"DART became unstable at t = {self.time_s:.6g} s "
                                   f"(dt = {dt:g} s)")
 
-    def settle(self, tolerance_rad: float = 1e-9, max_time_s: float = 30.0) -> None:
+    def settle(self, tolerance_rad: float = 1e-12, max_time_s: float = 30.0) -> None:
         """Static solve: damp near-critically (α = SETTLE_DAMPING_ALPHA_S) and step to rest."""
         self._set_damping(SETTLE_DAMPING_ALPHA_S * self._stiffness)
         try:

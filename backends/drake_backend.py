@@ -32,6 +32,8 @@ from interchange.spatial import RigidTransform, ShaftDeflection, cross3
 __all__ = ["BACKEND", "DrakeBackend", "DrakePlant"]
 
 _AXES = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+#: Settling stops when no angle moves more than this in 0.05 s (SAP's convergence floor ×5).
+SAP_SETTLE_TOLERANCE_RAD = 5e-10
 
 
 def _inertia(mass: float, cg: np.ndarray, inertia: np.ndarray) -> SpatialInertia:
@@ -178,8 +180,12 @@ class DrakePlant:
             raise SimulationError(f"Drake became unstable at t = {self.time_s:.6g} s "
                                   f"(dt = {self.settings.time_step_s:g} s)")
 
-    def settle(self, tolerance_rad: float = 1e-9, max_time_s: float = 30.0) -> None:
-        """Static solve: damp near-critically (α = SETTLE_DAMPING_ALPHA_S) and step to rest."""
+    def settle(self, tolerance_rad: float = SAP_SETTLE_TOLERANCE_RAD,
+               max_time_s: float = 30.0) -> None:
+        """Static solve: damp near-critically (α = SETTLE_DAMPING_ALPHA_S) and step to rest.
+
+        The default tolerance is SAP's floor: at rest its solver leaves the angles jittering
+        by ~1e-10 rad per 0.05 s (measured), so 1e-12 is never reached."""
         for joint, k in zip(self._joints, self._stiffness, strict=True):
             joint.SetDamping(self._plant_context, SETTLE_DAMPING_ALPHA_S * float(k))
         try:

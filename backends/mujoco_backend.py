@@ -170,7 +170,7 @@ class MujocoPlant:
         # cross-engine free-vibration comparison: readings lagged Drake's by one step).
         mujoco.mj_forward(self._mj, self._data)
 
-    def settle(self, tolerance_rad: float = 1e-9, max_time_s: float = 30.0) -> None:
+    def settle(self, tolerance_rad: float = 1e-12, max_time_s: float = 30.0) -> None:
         """Static solve: damp near-critically (α = SETTLE_DAMPING_ALPHA_S) and step to rest."""
         saved = self._mj.dof_damping.copy()
         self._mj.dof_damping[self._dofs] = SETTLE_DAMPING_ALPHA_S * self._mj.jnt_stiffness[

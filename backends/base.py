@@ -21,7 +21,7 @@ from interchange.spatial import RigidTransform, ShaftDeflection, cross3, shaft_d
 
 __all__ = ["NumericalSettings", "Plant", "Backend", "BackendUnavailableError",
            "SimulationError", "REGISTRY", "available_backends", "get_backend", "backend_status",
-           "head_twist_at_face_centre", "deflection_of", "step_until_at_rest", "SETTLE_DAMPING_ALPHA_S"]
+           "head_twist_at_face_centre", "PLANNED", "skipped_backends", "deflection_of", "step_until_at_rest", "SETTLE_DAMPING_ALPHA_S"]
 
 
 class BackendUnavailableError(InterchangeError):
@@ -137,6 +137,15 @@ REGISTRY: dict[str, tuple[str, str]] = {
     "dart": ("backends.dart_backend", "dart"),
 }
 
+#: Engines the project covers whose adapters are not complete yet: name → (extra, why). They are
+#: listed by ``interchange backends`` and skipped, with this reason, by ``--backends all``.
+PLANNED: dict[str, tuple[str, str]] = {  # (extra the engine will come from, why not yet)
+    "pybullet": ("pybullet", "adapter incomplete: explicit stiffness-proportional damping is "
+                             "unstable at 1e-5 s and PyBullet's jointDamping has no effect "
+                             "(backends/pybullet_backend.py)"),
+    "opensim": ("opensim", "adapter not written yet"),
+}
+
 
 def _load(name: str) -> tuple[Backend | None, str | None]:
     module_name, _extra = REGISTRY[name]
@@ -148,7 +157,7 @@ def _load(name: str) -> tuple[Backend | None, str | None]:
 
 
 def backend_status() -> list[dict[str, Any]]:
-    """Every registered backend: installed or not, version, capabilities, settings."""
+    """Every backend the project covers: usable or not (and why), version, capabilities."""
     rows = []
     for name, (_module, extra) in REGISTRY.items():
         backend, why = _load(name)
@@ -157,8 +166,17 @@ def backend_status() -> list[dict[str, Any]]:
                      "capabilities": sorted(backend.capabilities) if backend else [],
                      "settings": backend.default_settings.to_json() if backend else None,
                      "install": f'pip install "interchange-golf[{extra}]"',
-                     "reason": why})
+                     "reason": None if backend else f"not installed ({why})"})
+    for name, (extra, why) in PLANNED.items():
+        rows.append({"name": name, "installed": False, "version": None, "capabilities": [],
+                     "settings": None, "install": None, "reason": why})
     return rows
+
+
+def skipped_backends() -> list[dict[str, str]]:
+    """Backends ``--backends all`` cannot run here, each with the reason and the extra."""
+    return [{"name": r["name"], "reason": r["reason"], "install": r["install"]}
+            for r in backend_status() if not r["installed"]]
 
 
 def available_backends() -> list[str]:
@@ -168,10 +186,13 @@ def available_backends() -> list[str]:
 
 def get_backend(name: str) -> Backend:
     """The backend called ``name``, or :class:`BackendUnavailableError` saying what to do."""
+    if name in PLANNED:
+        raise BackendUnavailableError(f"backend {name!r} is not available: {PLANNED[name][1]}; "
+                                      f"available: {', '.join(available_backends()) or 'none'}")
     if name not in REGISTRY:
         raise BackendUnavailableError(
-            f"unknown backend {name!r}; known: {', '.join(REGISTRY)}; installed: "
-            f"{', '.join(available_backends()) or 'none'}")
+            f"unknown backend {name!r}; known: {', '.join(list(REGISTRY) + list(PLANNED))}; "
+            f"installed: {', '.join(available_backends()) or 'none'}")
     backend, why = _load(name)
     if backend is None:
         raise BackendUnavailableError(

@@ -66,7 +66,10 @@ def test_backends_lists_each_with_status(capsys):
     rows = _json(capsys, "backends")
     assert {r["name"] for r in rows} >= {"mujoco", "drake"}
     for r in rows:
-        assert set(r) >= {"name", "installed", "version", "capabilities", "install"}
+        assert set(r) >= {"name", "installed", "version", "capabilities", "install", "reason"}
+    assert {r["name"] for r in rows} == {"mujoco", "drake", "dart", "pybullet", "opensim"}
+    planned = {r["name"]: r for r in rows if r["name"] in ("pybullet", "opensim")}
+    assert all(not r["installed"] and r["reason"] for r in planned.values())
 
 
 @pytest.mark.parametrize("argv, status, fragment", [

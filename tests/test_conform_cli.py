@@ -176,3 +176,16 @@ def test_two_backends_are_compared_pairwise(capsys):
     pairwise = [v for v in out["verdicts"] if v["reference"] == "mujoco"]
     assert {v["backend"] for v in pairwise} == {"drake"}
     assert len(pairwise) == 5 + 10 and all(v["pass"] for v in pairwise)
+
+
+def test_all_skips_unavailable_backends_with_the_reason(capsys):
+    require_module("mujoco")
+    assert main(["conform", "--scenarios", "modes", "--format", "json"]) == 0
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
+    skipped = {s["name"]: s for s in out["skipped_backends"]}
+    assert {"pybullet", "opensim"} <= set(skipped)
+    assert "skipping backend opensim: adapter not written yet" in captured.err
+    assert set(out["backends"]).isdisjoint(skipped)
+    assert main(["conform", "--backends", "opensim"]) == 2
+    assert "not available: adapter not written yet" in capsys.readouterr().err

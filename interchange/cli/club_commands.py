@@ -173,5 +173,6 @@ def cmd_backends(args: argparse.Namespace) -> int:
                   f"{', '.join(row['capabilities'])}; {settings['integrator']} at "
                   f"{settings['time_step_s']:g} s")
         else:
-            print(f"{row['name']:<9} no   {'-':<10} {row['install']}")
+            hint = f"; {row['install']}" if row["install"] else ""
+            print(f"{row['name']:<9} no   {'-':<10} {row['reason']}{hint}")
     return 0

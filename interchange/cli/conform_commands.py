@@ -35,16 +35,18 @@ class _Progress:
 
 
 def _setup(args: argparse.Namespace):
-    from backends.base import available_backends, get_backend
+    from backends.base import available_backends, get_backend, skipped_backends
     from conformance.budgets import default_budgets_path, load_budgets
     from conformance.scenario import default_scenarios
 
     try:
+        skipped: list[dict[str, str]] = []
         if args.backends in (None, "all"):
             names = available_backends()
+            skipped = skipped_backends()
             if not names:
                 raise UsageError('no engine backend is installed; pip install '
-                                 '"interchange-golf[mujoco]" (or drake)')
+                                 '"interchange-golf[mujoco]" (or drake, dart)')
         else:
             names = [n.strip() for n in args.backends.split(",") if n.strip()]
             if not names:
@@ -62,7 +64,7 @@ def _setup(args: argparse.Namespace):
         raise
     except InterchangeError as exc:  # unknown backend, unreadable input: a setup error (2)
         raise UsageError(str(exc)) from None
-    return names, scenarios, budgets, budgets_path
+    return names, skipped, scenarios, budgets, budgets_path
 
 
 def _fmt(x: float | None) -> str:
@@ -98,7 +100,11 @@ def cmd_conform(args: argparse.Namespace) -> int:
     from conformance.junit import junit_xml
     from conformance.runner import Verdict, compare, run_one
 
-    names, scenarios, budgets, budgets_path = _setup(args)
+    names, skipped, scenarios, budgets, budgets_path = _setup(args)
+    for row in skipped:
+        hint = f" ({row['install']})" if row["install"] else ""
+        print(f"interchange: skipping backend {row['name']}: {row['reason']}{hint}",
+              file=sys.stderr)
     archive = ArchiveWriter(args.archive) if args.archive else None
     if archive is not None:
         archive.add_inputs(scenarios, budgets_path)
@@ -150,7 +156,8 @@ def cmd_conform(args: argparse.Namespace) -> int:
         atomic_write_bytes(args.junit, junit_xml(verdicts))
     if args.format == "json":
         sys.stdout.write(canonical_json.dumps({
-            "passed": passed, "backends": names, "scenarios": [s.name for s in scenarios],
+            "passed": passed, "backends": names, "skipped_backends": skipped,
+            "scenarios": [s.name for s in scenarios],
             "budgets": budgets_path, "archive": args.archive,
             "verdicts": [v.to_json() for v in verdicts]}))
     else:

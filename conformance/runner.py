@@ -141,7 +141,8 @@ def run_one(scenario: Scenario, backend_name: str, segment_poses: bool = True) -
         static_response(plant, scenario.tip_force_n, scenario.tip_torque_nm)
         plant.set_tip_load(np.zeros(3), np.zeros(3))
         origin = plant.time_s
-        recording = record(plant, origin + scenario.sample_times_s(), segments=segment_poses)
+        recording = record(plant, origin + scenario.sample_times_s(), segments=segment_poses,
+                           momentum=_wants_momentum(scenario))
         recording = _shift(recording, origin)
         values = _from_recording(recording, scenario.quantities)
     else:  # driven: grip torque τ = rate · t, held over each sample interval
@@ -151,10 +152,14 @@ def run_one(scenario: Scenario, backend_name: str, segment_poses: bool = True) -
         def hold(p):
             p.set_grip_load(np.zeros(3), rate * p.time_s)
         recording = record(plant, scenario.sample_times_s(), before_step=hold,
-                           segments=segment_poses)
+                           segments=segment_poses, momentum=_wants_momentum(scenario))
         values = _from_recording(recording, scenario.quantities)
     return RunOutput(scenario.name, backend.name, backend.version(), plant.settings, values,
                      recording, plant.engine_s, time.perf_counter() - start)
+
+
+def _wants_momentum(scenario: Scenario) -> bool:
+    return bool({"linear_momentum", "angular_momentum"} & set(scenario.quantities))
 
 
 def _shift(rec: Recording, origin: float) -> Recording:

@@ -54,11 +54,11 @@ class Recording:
         return len(self.time_s)
 
 
-def _sample(plant: Plant, segments: bool) -> dict[str, np.ndarray | float]:
+def _sample(plant: Plant, segments: bool, momentum: bool) -> dict[str, np.ndarray | float]:
     head = plant.head_pose_in_world()
     omega, v_cg = plant.head_twist_at_cg()
     _, v_face = head_twist_at_face_centre(plant)
-    linear, angular = plant.momentum_in_world()
+    linear, angular = plant.momentum_in_world() if momentum else (np.zeros(3), np.zeros(3))
     d = plant.shaft_deflection()
     poses = plant.segment_poses_in_world() if segments else []
     return {"time_s": plant.time_s, "position": head.translation, "rotation": head.rotation,
@@ -70,15 +70,16 @@ def _sample(plant: Plant, segments: bool) -> dict[str, np.ndarray | float]:
 
 
 def record(plant: Plant, times_s: np.ndarray, before_step=None,
-           segments: bool = True) -> Recording:
+           segments: bool = True, momentum: bool = True) -> Recording:
     """Advance to each time and sample; ``before_step(plant)`` runs before each interval.
-    ``segments=False`` skips the shaft-segment poses (only the archive's replay uses them)."""
+    ``segments=False`` skips the shaft-segment poses (only the archive's replay uses them) and
+    ``momentum=False`` the momenta (recorded as zeros), when nothing compares them."""
     rows = []
     for t in np.asarray(times_s, float):
         if before_step is not None:
             before_step(plant)
         plant.advance_to(float(t))
-        rows.append(_sample(plant, segments))
+        rows.append(_sample(plant, segments, momentum))
     return Recording(**{f.name: np.array([r[f.name] for r in rows], float)
                         for f in fields(Recording)})
 

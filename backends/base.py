@@ -135,14 +135,12 @@ REGISTRY: dict[str, tuple[str, str]] = {
     "mujoco": ("backends.mujoco_backend", "mujoco"),
     "drake": ("backends.drake_backend", "drake"),
     "dart": ("backends.dart_backend", "dart"),
+    "pybullet": ("backends.pybullet_backend", "pybullet"),
 }
 
-#: Engines the project covers whose adapters are not complete yet: name → (extra, why). They are
+#: Engines the project covers whose adapters are not written yet: name → (extra, why). They are
 #: listed by ``interchange backends`` and skipped, with this reason, by ``--backends all``.
 PLANNED: dict[str, tuple[str, str]] = {  # (extra the engine will come from, why not yet)
-    "pybullet": ("pybullet", "adapter incomplete: explicit stiffness-proportional damping is "
-                             "unstable at 1e-5 s and PyBullet's jointDamping has no effect "
-                             "(backends/pybullet_backend.py)"),
     "opensim": ("opensim", "adapter not written yet"),
 }
 

@@ -1,22 +1,14 @@
-"""PyBullet adapter — WORK IN PROGRESS, NOT REGISTERED in ``backends.base.REGISTRY``.
-
-Status (see the closing note of the five-engine issue): static equilibria, mass matrices and
-frequencies agree with MuJoCo (mass matrix to 1.3e-10, statics to 6e-7) and pass the oracles,
-and the driven rig's momentum balance holds; but the stiffness-proportional damping
-c = α k (α = 1e-4 s) is unstable when applied explicitly at 1e-5 s (the limit is about
-2/(α ω_max²) ≈ 2e-6 s for the chain's ~1e5 rad/s modes), and PyBullet's own ``jointDamping``
-has no effect on multibody joints (measured: Δq̇ = 0 after a step with jointDamping = 100).
-The driven rig's base reset also still places the base's inertial frame, not the butt frame.
-Until those are solved this adapter must not join the registry.
-
-The lumped club as one multibody, three revolute joints per node, springs and damping applied
+"""PyBullet adapter: the lumped club as one multibody, three revolute joints per node, springs and damping applied
 explicitly as joint torques every step.
 
 PyBullet has no joint springs, so each step reads the joint states and commands
 τ = −k q − c q̇ (``TORQUE_CONTROL``) after disabling the default velocity motors (force 0).
-Because the springs are explicit, the step must resolve the chain's stiffest modes: 1e-5 s at
-N = 20 (declared in the settings). PyBullet's defaults that would change the physics are removed
-and reported: link damping 0 (default 0.04), joint damping 0, joint-velocity clamp raised from
+Because springs and damping are explicit, the step must resolve the chain's stiffest modes
+*including their damping*: with c = α k (α = 1e-4 s) the limit is about 2/(α ω_max²), and
+1e-5 s is unstable at N = 20 while 2e-6 s is stable (measured); 2e-6 s is declared.
+PyBullet's own ``jointDamping`` cannot replace the explicit damping: it has no effect on
+multibody joints (measured: q̇ unchanged after a step with jointDamping = 100). PyBullet's
+defaults that would change the physics are removed and reported: link damping 0 (default 0.04), joint damping 0, joint-velocity clamp raised from
 100 to 1e4 rad/s. Only principal moments of inertia are accepted, so each body's tensor is
 eigen-decomposed and passed with its inertial-frame orientation (quaternions x, y, z, w). The
 three joints at a node go through two massless links, so the coordinates are those of the other
@@ -322,10 +314,11 @@ class PybulletPlant:
 class PybulletBackend:
     name = "pybullet"
     extra = "pybullet"
-    capabilities = frozenset({"static", "modal", "free_vibration", "driven", "energies",
-                              "momentum"})
+    # Not "driven": the free base's pose is not yet set and read consistently (PyBullet places a
+    # base by its inertial frame); the driven scenario skips this backend with that reason.
+    capabilities = frozenset({"static", "modal", "free_vibration", "energies"})
     default_settings = NumericalSettings(
-        integrator="semi-implicit Euler (stepSimulation, no sub-steps)", time_step_s=1e-5,
+        integrator="semi-implicit Euler (stepSimulation, no sub-steps)", time_step_s=2e-6,
         stiffness_treatment="explicit joint torques -k q each step (TORQUE_CONTROL)",
         damping_treatment="explicit joint torques -c qdot (c = alpha k); link and joint "
                           "damping 0; joint-velocity clamp raised to 1e4 rad/s")

@@ -17,7 +17,7 @@ from conformance.oracles import ModalAnswer
 from interchange.spatial import ShaftDeflection, rotation_vector
 
 __all__ = ["StaticResponse", "static_response", "modal_response", "ring_down",
-           "zero_crossing_frequency_hz", "run_driven", "GripControl"]
+           "zero_crossing_frequency_hz", "decay_damping_ratio", "run_driven", "GripControl"]
 
 #: u(t) of a driven rig: time (s) → (force at the butt point N, torque N·m), world axes.
 GripControl = Callable[[float], tuple[np.ndarray, np.ndarray]]
@@ -97,3 +97,19 @@ def run_driven(plant: Plant, control: GripControl, sample_times_s: np.ndarray
                         "angular_momentum_about_com": angular,
                         "deflection_m_m_rad": np.array([d.lead_lag_m, d.droop_m, d.twist_rad])})
     return samples
+
+
+def decay_damping_ratio(times_s: np.ndarray, signal: np.ndarray) -> float:
+    """Damping ratio of a ringing signal from its peak envelope: a least-squares line through
+    ln |peak| against time gives the decay rate σ, and ζ = σ / √(σ² + ω_d²) with ω_d from the
+    peak spacing."""
+    x = np.asarray(signal, float) - np.mean(signal)
+    inner = np.flatnonzero((np.abs(x[1:-1]) >= np.abs(x[:-2])) & (np.abs(x[1:-1]) > np.abs(x[2:]))
+                           & (np.sign(x[1:-1]) == np.sign(x[:-2]))) + 1
+    peaks = inner[x[inner] > 0]
+    if len(peaks) < 3:
+        raise ValueError("fewer than three positive peaks: record longer")
+    slope, _ = np.polyfit(times_s[peaks], np.log(x[peaks]), 1)
+    omega_d = 2.0 * np.pi * (len(peaks) - 1) / (times_s[peaks[-1]] - times_s[peaks[0]])
+    sigma = -slope
+    return float(sigma / np.hypot(sigma, omega_d))

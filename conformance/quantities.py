@@ -41,6 +41,8 @@ QUANTITIES: dict[str, Quantity] = {q.name: q for q in (
     Quantity("torsion_1", "scalar", "Hz", "first torsion frequency"),
     Quantity("ring_bending_x", "scalar", "Hz", "ring-down frequency of lead/lag (zero crossings)"),
     Quantity("ring_torsion", "scalar", "Hz", "ring-down frequency of twist (zero crossings)"),
+    Quantity("ring_torsion_damping", "scalar", "1",
+             "damping ratio of the twist ring-down (peak envelope)"),
     Quantity("position", "vector_series", "m", "head CG position in the world"),
     Quantity("orientation", "rotation_series", "rad", "head frame orientation in the world"),
     Quantity("omega", "vector_series", "rad/s", "head angular velocity, world axes"),

@@ -19,11 +19,12 @@ import numpy as np
 from backends.base import NumericalSettings, Plant, get_backend
 from conformance import oracles
 from conformance.budgets import Budgets
-from conformance.procedures import modal_response, static_response, zero_crossing_frequency_hz
+from conformance.procedures import (decay_damping_ratio, modal_response, static_response,
+                                    zero_crossing_frequency_hz)
 from conformance.quantities import QUANTITIES, error_and_scale
 from conformance.scenario import Scenario
 from conformance.trajectory import Recording, record, resample
-from interchange.club_model import build_club_model
+from interchange.club_model import DEFAULT_DAMPING_ALPHA_S, build_club_model
 from interchange.rigs import CantileverRig, DrivenRig, FreeVibrationRig
 
 __all__ = ["RunOutput", "Verdict", "run_one", "oracle_values", "compare"]
@@ -112,6 +113,8 @@ def _from_recording(rec: Recording, quantities: tuple[str, ...]) -> dict[str, An
             values[q] = zero_crossing_frequency_hz(rec.time_s, rec.lead_lag)
         elif q == "ring_torsion":
             values[q] = zero_crossing_frequency_hz(rec.time_s, rec.twist)
+        elif q == "ring_torsion_damping":
+            values[q] = decay_damping_ratio(rec.time_s, rec.twist)
         else:
             values[q] = getattr(rec, q)
     return values
@@ -194,7 +197,9 @@ def _oracle_values(scenario: Scenario) -> tuple[str, dict[str, Any]] | None:
         values = {"bending_x_1": a.bending_x_hz[0], "bending_x_2": a.bending_x_hz[1],
                   "bending_y_1": a.bending_y_hz[0], "bending_y_2": a.bending_y_hz[1],
                   "torsion_1": a.torsion_hz[0], "ring_bending_x": a.bending_x_hz[0],
-                  "ring_torsion": a.torsion_hz[0]}
+                  "ring_torsion": a.torsion_hz[0],
+                  # ζ = α ω / 2 of the model's stiffness-proportional damping
+                  "ring_torsion_damping": DEFAULT_DAMPING_ALPHA_S * np.pi * a.torsion_hz[0]}
         return "oracle:fe_modal", values
     if scenario.oracle == "momentum":
         times = scenario.sample_times_s()

@@ -34,7 +34,7 @@ _PRODUCES = {
     "modal": {"bending_x_1", "bending_x_2", "bending_y_1", "bending_y_2", "torsion_1"},
     "free_vibration": {"position", "orientation", "omega", "velocity_cg", "velocity_face_centre",
                        "lead_lag", "droop", "twist", "ring_bending_x", "ring_torsion",
-                       "linear_momentum", "angular_momentum"},
+                       "ring_torsion_damping", "linear_momentum", "angular_momentum"},
     "driven": {"position", "orientation", "omega", "velocity_cg", "velocity_face_centre",
                "lead_lag", "droop", "twist", "linear_momentum", "angular_momentum"},
 }

@@ -20,7 +20,8 @@ from interchange.rigs import CantileverRig, FreeVibrationRig
 from interchange.shaft_profile import ShaftProfile
 from tests.conftest import crafted_club, example_json, require_module
 
-ENGINE_MODULES = {"mujoco": "mujoco", "drake": "pydrake", "dart": "dartpy"}
+ENGINE_MODULES = {"mujoco": "mujoco", "drake": "pydrake", "dart": "dartpy",
+                  "pybullet": "pybullet"}
 BACKENDS = list(ENGINE_MODULES)
 N = 20
 
@@ -187,16 +188,17 @@ def test_head_twist_at_cg_and_face_centre_while_vibrating(name):
     ring_down(plant, torque_in_butt_nm=(0.0, 0.0, 0.1), duration_s=0.01, sample_dt_s=0.01)
     omega, v_cg = plant.head_twist_at_cg()
     assert np.linalg.norm(omega) > 0.1  # twisting back
-    # The CG velocity against the finite difference of the CG position over one step. Both
-    # engines update positions with the new velocity (q₁ = q₀ + h v₁), so the difference is
-    # v₁ up to the chord error of one 1e-4 s step.
-    dt = plant.settings.time_step_s
+    # The CG velocity against the finite difference of the CG position over 1 ms, compared
+    # with the mean velocity over the interval (PyBullet's float32 poses, ~1e-7 m at 1.2 m,
+    # make shorter differences meaningless; its atol term is that quantisation over 1 ms).
+    h = 1e-3
     before = plant.head_pose_in_world().translation
-    plant.advance_to(plant.time_s + dt)
+    plant.advance_to(plant.time_s + h)
     after = plant.head_pose_in_world().translation
     _, v_next = plant.head_twist_at_cg()
-    np.testing.assert_allclose((after - before) / dt, v_next, rtol=0,
-                               atol=1e-3 * np.abs(v_next).max())
+    np.testing.assert_allclose((after - before) / h, 0.5 * (v_cg + v_next), rtol=0,
+                               atol=2e-2 * np.abs(v_next).max() + (2e-4 if name == "pybullet"
+                                                                   else 0.0))
     omega, v_face = base.head_twist_at_face_centre(plant)
     r = plant.tip_pose_in_world().apply_vector(plant.model.face_centre_from_tip_in_butt_m
                                                - plant.model.head.cg_from_tip_in_butt_m)
@@ -211,6 +213,8 @@ def _driven(name, settings=None):
 
     doc = _example()
     backend = _backend(name)
+    if "driven" not in backend.capabilities:
+        pytest.skip(f"{name} does not declare the driven capability (see its adapter)")
     model = build_club_model(doc, segments=N, root_m=doc.grip.length_m)
     return backend.build(model, DrivenRig(doc.grip.length_m), settings)
 

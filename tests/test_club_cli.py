@@ -68,8 +68,8 @@ def test_backends_lists_each_with_status(capsys):
     for r in rows:
         assert set(r) >= {"name", "installed", "version", "capabilities", "install", "reason"}
     assert {r["name"] for r in rows} == {"mujoco", "drake", "dart", "pybullet", "opensim"}
-    planned = {r["name"]: r for r in rows if r["name"] in ("pybullet", "opensim")}
-    assert all(not r["installed"] and r["reason"] for r in planned.values())
+    opensim = next(r for r in rows if r["name"] == "opensim")
+    assert not opensim["installed"] and opensim["reason"] == "adapter not written yet"
 
 
 @pytest.mark.parametrize("argv, status, fragment", [

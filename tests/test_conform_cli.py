@@ -184,7 +184,7 @@ def test_all_skips_unavailable_backends_with_the_reason(capsys):
     captured = capsys.readouterr()
     out = json.loads(captured.out)
     skipped = {s["name"]: s for s in out["skipped_backends"]}
-    assert {"pybullet", "opensim"} <= set(skipped)
+    assert "opensim" in skipped
     assert "skipping backend opensim: adapter not written yet" in captured.err
     assert set(out["backends"]).isdisjoint(skipped)
     assert main(["conform", "--backends", "opensim"]) == 2

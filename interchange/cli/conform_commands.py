@@ -114,12 +114,19 @@ def cmd_conform(args: argparse.Namespace) -> int:
     progress = _Progress(len(scenarios) * len(names))
     verdicts: list[Verdict] = []
     runs: list[dict[str, Any]] = []
+    skipped_runs: list[str] = []
     complete, reason = False, ""
     try:
         for scenario in scenarios:
             outputs = []
             for name in names:
                 progress.show(scenario.name, name)
+                if scenario.procedure not in get_backend(name).capabilities:
+                    note = (f"{scenario.name} skipped on {name}: the backend does not declare "
+                            f"the {scenario.procedure!r} capability")
+                    skipped_runs.append(note)
+                    print(f"interchange: {note}", file=sys.stderr)
+                    continue
                 try:
                     out = run_one(scenario, name, segment_poses=archive is not None)
                 except SimulationError as exc:
@@ -157,11 +164,14 @@ def cmd_conform(args: argparse.Namespace) -> int:
     if args.format == "json":
         sys.stdout.write(canonical_json.dumps({
             "passed": passed, "backends": names, "skipped_backends": skipped,
+            "skipped_runs": skipped_runs,
             "scenarios": [s.name for s in scenarios],
             "budgets": budgets_path, "archive": args.archive,
             "verdicts": [v.to_json() for v in verdicts]}))
     else:
         sys.stdout.write(_table(verdicts, runs))
+        for note in skipped_runs:
+            print(f"skipped: {note}")
         if args.archive:
             print(f"archive: {args.archive}")
     return 0 if passed else 1

@@ -14,7 +14,8 @@ eigen-decomposed and passed with its inertial-frame orientation (quaternions x, 
 three joints at a node go through two massless links, so the coordinates are those of the other
 adapters (x, then y, then z).
 
-Traps, measured here: ``changeDynamics(localInertiaDiagonal=…)`` ignores numpy floats, and is
+PyBullet's command arrays hold 128 degrees of freedom, so N ≤ 39 segments (at N = 40 the
+torques on the last joints were silently dropped); larger N is refused. Traps, measured here: ``changeDynamics(localInertiaDiagonal=…)`` ignores numpy floats, and is
 dropped when the same call also sets ``maxJointVelocity`` (so the inertia is set in a call of
 its own, with Python floats); ``calculateMassMatrix`` keeps the inertia of creation time, so the
 mass matrix is measured by forward dynamics (one step from rest per unit joint torque:
@@ -31,6 +32,7 @@ import pybullet as pb
 
 from backends.base import NumericalSettings, SimulationError, deflection_of
 from interchange.club_model import ClubModel
+from interchange.errors import UsageError
 from interchange.rigs import Rig
 from interchange.spatial import (RigidTransform, ShaftDeflection, cross3, matrix_to_quat,
                                  quat_to_matrix, quat_xyzw_to_wxyz)
@@ -39,6 +41,9 @@ __all__ = ["BACKEND", "PybulletBackend", "PybulletPlant", "MAX_JOINT_VELOCITY_RA
 
 _AXES = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 MAX_JOINT_VELOCITY_RAD_S = 1e4
+#: PyBullet's command arrays hold 128 degrees of freedom including a base's 6: beyond that,
+#: torques on the last joints are silently dropped (measured at N = 40: 123 joints + 6).
+MAX_DOFS = 128
 
 
 def _principal(inertia: np.ndarray) -> tuple[list[float], list[float], np.ndarray]:
@@ -56,6 +61,10 @@ class PybulletPlant:
     def __init__(self, model: ClubModel, rig: Rig, settings: NumericalSettings) -> None:
         if abs(rig.root_m - model.root_m) > 1e-12:
             raise ValueError("the club model's root length must equal the rig's root_m")
+        dofs = 3 * len(model.joints) + 6
+        if dofs > MAX_DOFS:
+            raise UsageError(f"PyBullet handles at most {MAX_DOFS} degrees of freedom; "
+                             f"{len(model.segments)} segments need {dofs} (use N ≤ 39)")
         self.model, self.rig, self.settings = model, rig, settings
         self._client = c = pb.connect(pb.DIRECT)
         pb.setGravity(0.0, 0.0, 0.0, physicsClientId=c)

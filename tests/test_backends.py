@@ -5,6 +5,7 @@ checks where the lumped model's own error is known (docs/club-model.md)."""
 from __future__ import annotations
 
 import functools
+from importlib import resources
 
 import numpy as np
 import pytest
@@ -20,6 +21,7 @@ from interchange.rigs import CantileverRig, FreeVibrationRig
 from interchange.shaft_profile import ShaftProfile
 from tests.conftest import crafted_club, example_json, require_module
 
+EXAMPLE_PATH = resources.files("interchange.examples").joinpath("fitting-document.json")
 ENGINE_MODULES = {"mujoco": "mujoco", "drake": "pydrake", "dart": "dartpy",
                   "pybullet": "pybullet"}
 BACKENDS = list(ENGINE_MODULES)
@@ -285,3 +287,11 @@ def test_elastic_energy_at_equilibrium_is_half_the_work(name):
     energies = plant.energies_j()
     assert energies["elastic"] == pytest.approx(0.5 * work, rel=2e-3)
     assert energies["kinetic"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_pybullet_refuses_more_segments_than_its_command_arrays_hold(capsys):
+    require_module("pybullet")
+    from interchange.cli import main
+
+    assert main(["modal", str(EXAMPLE_PATH), "--backend", "pybullet", "--segments", "40"]) == 2
+    assert "at most 128 degrees of freedom" in capsys.readouterr().err

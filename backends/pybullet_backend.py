@@ -150,9 +150,11 @@ class PybulletPlant:
     def reset(self) -> None:
         for k in self._joints:
             pb.resetJointState(self._body, k, 0.0, 0.0, physicsClientId=self._client)
-        if not self.rig.clamped:
-            pb.resetBasePositionAndOrientation(self._body, [0, 0, 0], [0, 0, 0, 1],
-                                               physicsClientId=self._client)
+        if not self.rig.clamped:  # PyBullet places the base by its inertial (CoM, principal) frame
+            w, x, y, z = matrix_to_quat(self._base_axes)
+            pb.resetBasePositionAndOrientation(
+                self._body, [float(v) for v in self.model.root.cg_in_butt_m],
+                [float(x), float(y), float(z), float(w)], physicsClientId=self._client)
             pb.resetBaseVelocity(self._body, [0, 0, 0], [0, 0, 0], physicsClientId=self._client)
         self._loads[:] = 0.0
         self._steps = 0
@@ -323,8 +325,8 @@ class PybulletPlant:
 class PybulletBackend:
     name = "pybullet"
     extra = "pybullet"
-    # Not "driven": the free base's pose is not yet set and read consistently (PyBullet places a
-    # base by its inertial frame); the driven scenario skips this backend with that reason.
+    # Not "driven": with a free base the explicit chain runs away under a grip torque (measured:
+    # momentum 1e2-1e3 after 0.02 s), cause not yet found; the driven scenario skips it.
     capabilities = frozenset({"static", "modal", "free_vibration", "energies"})
     default_settings = NumericalSettings(
         integrator="semi-implicit Euler (stepSimulation, no sub-steps)", time_step_s=2e-6,

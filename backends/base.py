@@ -21,7 +21,9 @@ from interchange.spatial import RigidTransform, ShaftDeflection, cross3, shaft_d
 
 __all__ = ["NumericalSettings", "Plant", "Backend", "BackendUnavailableError",
            "SimulationError", "REGISTRY", "available_backends", "get_backend", "backend_status",
-           "head_twist_at_face_centre", "PLANNED", "skipped_backends", "deflection_of", "step_until_at_rest", "SETTLE_DAMPING_ALPHA_S"]
+           "head_twist_at_face_centre", "face_centre_velocity", "PLANNED", "skipped_backends",
+           "deflection_of", "head_pose_of", "head_pose_from_tip", "momentum_of_bodies", "step_until_at_rest",
+           "SETTLE_DAMPING_ALPHA_S"]
 
 
 class BackendUnavailableError(InterchangeError):
@@ -114,6 +116,30 @@ def step_until_at_rest(plant: Plant, tolerance_rad: float, max_time_s: float,
     raise SimulationError(f"no static equilibrium within {max_time_s:g} s of settling")
 
 
+def head_pose_from_tip(model: ClubModel, tip: RigidTransform) -> RigidTransform:
+    """The head frame H (origin at the CG) from a tip pose and the club model."""
+    return RigidTransform(tip.rotation @ model.head_rotation_in_tip,
+                          tip.apply_point(model.head.cg_from_tip_in_butt_m))
+
+
+def head_pose_of(plant: Plant) -> RigidTransform:
+    """The head frame H of a plant, from its tip pose."""
+    return head_pose_from_tip(plant.model, plant.tip_pose_in_world())
+
+
+def momentum_of_bodies(bodies) -> tuple[np.ndarray, np.ndarray]:
+    """Σ m v_c and Σ (I_world ω + m (c − C) × v_c) about the common CoM C, for bodies given as
+    (mass, CoM in world, inertia about the CoM in world axes, CoM velocity, ω)."""
+    rows = list(bodies)
+    total = sum(r[0] for r in rows)
+    com = sum(r[0] * r[1] for r in rows) / total
+    linear, angular = np.zeros(3), np.zeros(3)
+    for mass, centre, inertia, v, w in rows:
+        linear += mass * v
+        angular += inertia @ w + mass * cross3(centre - com, v)
+    return linear, angular
+
+
 def deflection_of(plant: Plant) -> ShaftDeflection:
     """Lead/lag, droop and twist of the tip relative to the butt section (docs/conventions.md)."""
     tip_in_butt = plant.butt_pose_in_world().inverse() @ plant.tip_pose_in_world()
@@ -121,13 +147,17 @@ def deflection_of(plant: Plant) -> ShaftDeflection:
                             plant.model.handedness)
 
 
+def face_centre_velocity(model: ClubModel, tip: RigidTransform, omega: np.ndarray,
+                         v_cg: np.ndarray) -> np.ndarray:
+    """Velocity of the face centre from the CG twist and the tip pose (v_B = v_A + ω × r)."""
+    r = tip.apply_vector(model.face_centre_from_tip_in_butt_m - model.head.cg_from_tip_in_butt_m)
+    return v_cg + cross3(omega, r)
+
+
 def head_twist_at_face_centre(plant: Plant) -> tuple[np.ndarray, np.ndarray]:
-    """(ω, v) of the face centre in world axes, from the plant's CG twist (v_B = v_A + ω × r)."""
+    """(ω, v) of the face centre in world axes, from the plant's CG twist."""
     omega, v_cg = plant.head_twist_at_cg()
-    tip = plant.tip_pose_in_world()
-    r = tip.apply_vector(plant.model.face_centre_from_tip_in_butt_m
-                         - plant.model.head.cg_from_tip_in_butt_m)
-    return omega, v_cg + cross3(omega, r)
+    return omega, face_centre_velocity(plant.model, plant.tip_pose_in_world(), omega, v_cg)
 
 
 #: name → (module, pip extra). Modules are imported only when asked for.

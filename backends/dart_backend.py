@@ -16,10 +16,10 @@ import dartpy as dart
 import numpy as np
 
 from backends.base import (SETTLE_DAMPING_ALPHA_S, NumericalSettings, SimulationError,
-                           deflection_of, step_until_at_rest)
+                           deflection_of, head_pose_of, momentum_of_bodies, step_until_at_rest)
 from interchange.club_model import ClubModel
 from interchange.rigs import Rig
-from interchange.spatial import RigidTransform, ShaftDeflection, cross3
+from interchange.spatial import RigidTransform, ShaftDeflection
 
 __all__ = ["BACKEND", "DartBackend", "DartPlant"]
 
@@ -150,9 +150,7 @@ class DartPlant:
         return _pose(self._head)
 
     def head_pose_in_world(self) -> RigidTransform:
-        tip = self.tip_pose_in_world()
-        return RigidTransform(tip.rotation @ self.model.head_rotation_in_tip,
-                              tip.apply_point(self.model.head.cg_from_tip_in_butt_m))
+        return head_pose_of(self)
 
     def head_twist_at_cg(self) -> tuple[np.ndarray, np.ndarray]:
         world = dart.dynamics.Frame.World()
@@ -178,21 +176,19 @@ class DartPlant:
                                  for i in range(3)]))
 
     def momentum_in_world(self) -> tuple[np.ndarray, np.ndarray]:
-        """Σ m v_c and Σ (R I Rᵀ ω + m (c − C) × v_c) over the bodies (world axes)."""
+        """Linear momentum and angular momentum about the club's CoM (world axes)."""
         world = dart.dynamics.Frame.World()
-        com = np.asarray(self._skel.getCOM())
-        linear, angular = np.zeros(3), np.zeros(3)
-        for body in self._bodies:
-            inertia = body.getInertia()
-            mass = inertia.getMass()
-            local_com = np.asarray(inertia.getLocalCOM())
-            twist = np.asarray(body.getSpatialVelocity(local_com, world, world))
-            pose = _pose(body)
-            c = pose.apply_point(local_com)
-            i_world = pose.rotation @ np.asarray(inertia.getMoment()) @ pose.rotation.T
-            linear += mass * twist[3:]
-            angular += i_world @ twist[:3] + mass * cross3(c - com, twist[3:])
-        return linear, angular
+
+        def rows():
+            for body in self._bodies:
+                inertia = body.getInertia()
+                local_com = np.asarray(inertia.getLocalCOM())
+                twist = np.asarray(body.getSpatialVelocity(local_com, world, world))
+                pose = _pose(body)
+                yield (inertia.getMass(), pose.apply_point(local_com),
+                       pose.rotation @ np.asarray(inertia.getMoment()) @ pose.rotation.T,
+                       twist[3:], twist[:3])
+        return momentum_of_bodies(rows())
 
     def energies_j(self) -> dict[str, float]:
         v = np.asarray(self._skel.getVelocities())

@@ -24,7 +24,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from backends.base import (SETTLE_DAMPING_ALPHA_S, NumericalSettings, SimulationError,
-                           deflection_of, step_until_at_rest)
+                           deflection_of, head_pose_of, step_until_at_rest)
 from interchange.club_model import ClubModel
 from interchange.rigs import Rig
 from interchange.spatial import RigidTransform, ShaftDeflection, cross3
@@ -202,9 +202,7 @@ class DrakePlant:
         return RigidTransform(pose.rotation().matrix().copy(), pose.translation().copy())
 
     def head_pose_in_world(self) -> RigidTransform:
-        tip = self.tip_pose_in_world()
-        return RigidTransform(tip.rotation @ self.model.head_rotation_in_tip,
-                              tip.apply_point(self.model.head.cg_from_tip_in_butt_m))
+        return head_pose_of(self)
 
     def head_twist_at_cg(self) -> tuple[np.ndarray, np.ndarray]:
         twist = self._plant.EvalBodySpatialVelocityInWorld(self._plant_context, self._head)

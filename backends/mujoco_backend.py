@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 
 from backends.base import (SETTLE_DAMPING_ALPHA_S, NumericalSettings, SimulationError,
-                           deflection_of, step_until_at_rest)
+                           deflection_of, head_pose_of, step_until_at_rest)
 from interchange.club_model import ClubModel
 from interchange.rigs import Rig
 from interchange.spatial import RigidTransform, ShaftDeflection, cross3, quat_to_matrix
@@ -189,9 +189,7 @@ class MujocoPlant:
                               d.xpos[self._head_id].copy())
 
     def head_pose_in_world(self) -> RigidTransform:
-        tip = self.tip_pose_in_world()
-        return RigidTransform(tip.rotation @ self.model.head_rotation_in_tip,
-                              tip.apply_point(self.model.head.cg_from_tip_in_butt_m))
+        return head_pose_of(self)
 
     def head_twist_at_cg(self) -> tuple[np.ndarray, np.ndarray]:
         out = np.zeros(6)

@@ -1,5 +1,5 @@
-"""PyBullet adapter: the lumped club as one multibody, three revolute joints per node, springs and damping applied
-explicitly as joint torques every step.
+"""PyBullet adapter: the lumped club as one multibody, three revolute joints per node, springs
+and damping applied explicitly as joint torques every step.
 
 PyBullet has no joint springs, so each step reads the joint states and commands
 τ = −k q − c q̇ (``TORQUE_CONTROL``) after disabling the default velocity motors (force 0).
@@ -8,14 +8,16 @@ Because springs and damping are explicit, the step must resolve the chain's stif
 1e-5 s is unstable at N = 20 while 2e-6 s is stable (measured); 2e-6 s is declared.
 PyBullet's own ``jointDamping`` cannot replace the explicit damping: it has no effect on
 multibody joints (measured: q̇ unchanged after a step with jointDamping = 100). PyBullet's
-defaults that would change the physics are removed and reported: link damping 0 (default 0.04), joint damping 0, joint-velocity clamp raised from
-100 to 1e4 rad/s. Only principal moments of inertia are accepted, so each body's tensor is
+defaults that would change the physics are removed and reported: link damping 0 (default
+0.04), joint damping 0, joint-velocity clamp raised from 100 to 1e4 rad/s. Only principal moments of inertia are accepted, so each body's tensor is
 eigen-decomposed and passed with its inertial-frame orientation (quaternions x, y, z, w). The
 three joints at a node go through two massless links, so the coordinates are those of the other
 adapters (x, then y, then z).
 
 PyBullet's command arrays hold 128 degrees of freedom, so N ≤ 39 segments (at N = 40 the
-torques on the last joints were silently dropped); larger N is refused. Traps, measured here: ``changeDynamics(localInertiaDiagonal=…)`` ignores numpy floats, and is
+torques on the last joints were silently dropped); larger N is refused.
+
+Traps, measured here: ``changeDynamics(localInertiaDiagonal=…)`` ignores numpy floats, and is
 dropped when the same call also sets ``maxJointVelocity`` (so the inertia is set in a call of
 its own, with Python floats); ``calculateMassMatrix`` keeps the inertia of creation time, so the
 mass matrix is measured by forward dynamics (one step from rest per unit joint torque:
@@ -30,11 +32,12 @@ from importlib import metadata
 import numpy as np
 import pybullet as pb
 
-from backends.base import NumericalSettings, SimulationError, deflection_of
+from backends.base import (NumericalSettings, SimulationError, deflection_of, head_pose_of,
+                           momentum_of_bodies)
 from interchange.club_model import ClubModel
 from interchange.errors import UsageError
 from interchange.rigs import Rig
-from interchange.spatial import (RigidTransform, ShaftDeflection, cross3, matrix_to_quat,
+from interchange.spatial import (RigidTransform, ShaftDeflection, matrix_to_quat,
                                  quat_to_matrix, quat_xyzw_to_wxyz)
 
 __all__ = ["BACKEND", "PybulletBackend", "PybulletPlant", "MAX_JOINT_VELOCITY_RAD_S"]
@@ -243,9 +246,7 @@ class PybulletPlant:
         return self._link_pose(self._head_link)
 
     def head_pose_in_world(self) -> RigidTransform:
-        tip = self.tip_pose_in_world()
-        return RigidTransform(tip.rotation @ self.model.head_rotation_in_tip,
-                              tip.apply_point(self.model.head.cg_from_tip_in_butt_m))
+        return head_pose_of(self)
 
     def head_twist_at_cg(self) -> tuple[np.ndarray, np.ndarray]:
         state = pb.getLinkState(self._body, self._head_link, computeLinkVelocity=1,
@@ -289,32 +290,30 @@ class PybulletPlant:
         return np.diag(self._stiffness.copy())
 
     def momentum_in_world(self) -> tuple[np.ndarray, np.ndarray]:
-        """Σ m v_c and Σ (R I Rᵀ ω + m (c − C) × v_c) over the massive links and a free base."""
+        """Linear momentum and angular momentum about the club's CoM, over the massive links
+        and a free base (world axes)."""
         c = self._client
+
+        def world_inertia(orientation_xyzw, moments) -> np.ndarray:
+            rot = quat_to_matrix(quat_xyzw_to_wxyz(orientation_xyzw))
+            return rot @ np.diag(moments) @ rot.T
+
         rows = []
         for k in self._joints:
             if self._masses[k] == 0.0:
                 continue
             s = pb.getLinkState(self._body, k, computeLinkVelocity=1, computeForwardKinematics=1,
                                 physicsClientId=c)
-            rows.append((self._masses[k], np.array(s[0]),
-                         quat_to_matrix(quat_xyzw_to_wxyz(s[1])), np.array(self._moments[k]),
+            rows.append((self._masses[k], np.array(s[0]), world_inertia(s[1], self._moments[k]),
                          np.array(s[6]), np.array(s[7])))
         if not self.rig.clamped:
             position, orientation = pb.getBasePositionAndOrientation(self._body,
                                                                       physicsClientId=c)
             lin, ang = pb.getBaseVelocity(self._body, physicsClientId=c)
+            moments = _principal(self.model.root.inertia_cg_in_butt_kg_m2)[0]
             rows.append((self.model.root.mass_kg, np.array(position),
-                         quat_to_matrix(quat_xyzw_to_wxyz(orientation)),
-                         np.array(_principal(self.model.root.inertia_cg_in_butt_kg_m2)[0]),
-                         np.array(lin), np.array(ang)))
-        total = sum(r[0] for r in rows)
-        com = sum(r[0] * r[1] for r in rows) / total
-        linear, angular = np.zeros(3), np.zeros(3)
-        for mass, centre, rot, moments, v, w in rows:
-            linear += mass * v
-            angular += rot @ (moments * (rot.T @ w)) + mass * cross3(centre - com, v)
-        return linear, angular
+                         world_inertia(orientation, moments), np.array(lin), np.array(ang)))
+        return momentum_of_bodies(rows)
 
     def energies_j(self) -> dict[str, float]:
         q, v = self._state()

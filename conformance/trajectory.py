@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from backends.base import Plant, head_twist_at_face_centre
+from backends.base import Plant, face_centre_velocity, head_pose_from_tip
 from interchange import wire
 from interchange.models.delivery_trajectory import DeliveryTrajectory
 from interchange.spatial import matrices_to_quats, matrix_to_quat, quat_to_matrix
@@ -55,9 +55,10 @@ class Recording:
 
 
 def _sample(plant: Plant, segments: bool, momentum: bool) -> dict[str, np.ndarray | float]:
-    head = plant.head_pose_in_world()
+    tip = plant.tip_pose_in_world()  # read once: the head pose and face velocity derive from it
+    head = head_pose_from_tip(plant.model, tip)
     omega, v_cg = plant.head_twist_at_cg()
-    _, v_face = head_twist_at_face_centre(plant)
+    v_face = face_centre_velocity(plant.model, tip, omega, v_cg)
     linear, angular = plant.momentum_in_world() if momentum else (np.zeros(3), np.zeros(3))
     d = plant.shaft_deflection()
     poses = plant.segment_poses_in_world() if segments else []

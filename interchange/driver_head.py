@@ -26,6 +26,7 @@ import numpy as np
 
 from interchange import canonical_json
 from interchange.atomic_io import atomic_write_bytes
+from interchange.mesh_check import signed_volume
 from interchange.mesh_io import obj_bytes
 
 __all__ = ["DriverHeadParams", "DriverHeadMeshes", "driver_head_meshes", "write_driver_head",
@@ -116,9 +117,7 @@ def _lathe(rings: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
             faces.append(np.stack([p, q, r], axis=1))
             faces.append(np.stack([p, r, s], axis=1))
     f = np.vstack(faces)
-    origin = vertices.mean(axis=0)
-    a, b, c = (vertices[f[:, i]] - origin for i in range(3))
-    if np.einsum("ij,ij->i", a, np.cross(b, c)).sum() < 0:
+    if signed_volume(vertices, f) < 0:
         f = f[:, ::-1]
     return vertices, np.ascontiguousarray(f)
 

@@ -21,7 +21,7 @@ from interchange.spatial import RigidTransform, ShaftDeflection, cross3, shaft_d
 
 __all__ = ["NumericalSettings", "Plant", "Backend", "BackendUnavailableError",
            "SimulationError", "REGISTRY", "available_backends", "get_backend", "backend_status",
-           "head_twist_at_face_centre", "face_centre_velocity", "PLANNED", "skipped_backends",
+           "head_twist_at_face_centre", "face_centre_velocity", "skipped_backends",
            "deflection_of", "head_pose_of", "head_pose_from_tip", "momentum_of_bodies", "step_until_at_rest",
            "SETTLE_DAMPING_ALPHA_S"]
 
@@ -166,12 +166,7 @@ REGISTRY: dict[str, tuple[str, str]] = {
     "drake": ("backends.drake_backend", "drake"),
     "dart": ("backends.dart_backend", "dart"),
     "pybullet": ("backends.pybullet_backend", "pybullet"),
-}
-
-#: Engines the project covers whose adapters are not written yet: name → (extra, why). They are
-#: listed by ``interchange backends`` and skipped, with this reason, by ``--backends all``.
-PLANNED: dict[str, tuple[str, str]] = {  # (extra the engine will come from, why not yet)
-    "opensim": ("opensim", "adapter not written yet"),
+    "opensim": ("backends.opensim_backend", "opensim"),
 }
 
 
@@ -195,9 +190,6 @@ def backend_status() -> list[dict[str, Any]]:
                      "settings": backend.default_settings.to_json() if backend else None,
                      "install": f'pip install "interchange-golf[{extra}]"',
                      "reason": None if backend else f"not installed ({why})"})
-    for name, (extra, why) in PLANNED.items():
-        rows.append({"name": name, "installed": False, "version": None, "capabilities": [],
-                     "settings": None, "install": None, "reason": why})
     return rows
 
 
@@ -214,12 +206,9 @@ def available_backends() -> list[str]:
 
 def get_backend(name: str) -> Backend:
     """The backend called ``name``, or :class:`BackendUnavailableError` saying what to do."""
-    if name in PLANNED:
-        raise BackendUnavailableError(f"backend {name!r} is not available: {PLANNED[name][1]}; "
-                                      f"available: {', '.join(available_backends()) or 'none'}")
     if name not in REGISTRY:
         raise BackendUnavailableError(
-            f"unknown backend {name!r}; known: {', '.join(list(REGISTRY) + list(PLANNED))}; "
+            f"unknown backend {name!r}; known: {', '.join(REGISTRY)}; "
             f"installed: {', '.join(available_backends()) or 'none'}")
     backend, why = _load(name)
     if backend is None:

@@ -2,7 +2,8 @@
 against) → (abs, rel, reason). The bundled file is ``conformance/budgets.toml``.
 
 An error e against a reference of magnitude s passes when e ≤ abs + rel · s. The most specific
-entry applies (exact scenario, then exact backend, then exact quantity beat '*'); a comparison
+entry applies: an exact scenario beats '*', then the number of backends named (a pairwise entry
+may name both engines of the pair, ``backend`` and ``versus``), then an exact quantity; a comparison
 with no matching entry fails, with "no budget" as the reason, so nothing passes by omission.
 """
 
@@ -38,6 +39,7 @@ class _Entry:
     quantity: str
     backend: str
     against: str
+    versus: str
     budget: Budget
 
 
@@ -55,9 +57,11 @@ class Budgets:
                 continue
             if e.scenario not in ("*", scenario) or e.quantity not in ("*", quantity):
                 continue
-            if e.backend != "*" and e.backend not in backends:
+            named = [b for b in (e.backend, e.versus) if b != "*"]
+            if any(b not in backends for b in named) or (len(named) == 2 and
+                                                         named[0] == named[1]):
                 continue
-            rank = 4 * (e.scenario != "*") + 2 * (e.backend != "*") + (e.quantity != "*")
+            rank = 8 * (e.scenario != "*") + 2 * len(named) + (e.quantity != "*")
             if rank > best_rank:
                 best, best_rank = e.budget, rank
         return best
@@ -76,11 +80,17 @@ def load_budgets(path: str | Path | None = None) -> Budgets:
     entries = []
     seen: dict[tuple, int] = {}
     for i, item in enumerate(data["budget"]):
-        key = (item["scenario"], item["quantity"], item.get("backend", "*"), item["against"])
+        versus = item.get("versus", "*")
+        if versus != "*" and (item["against"] != "backend" or item.get("backend", "*") == "*"):
+            raise DocumentError(str(path), [Violation(
+                f"/budget/{i}/versus", "'versus' names the second engine of a pair: it needs "
+                "against = \"backend\" and a named backend", versus)])
+        key = (item["scenario"], item["quantity"], item.get("backend", "*"), item["against"],
+               versus)
         if key in seen:
             raise DocumentError(str(path), [Violation(
                 f"/budget/{i}", f"duplicates /budget/{seen[key]} (same scenario, quantity, "
-                                "backend, against)", list(key))])
+                                "backend, against, versus)", list(key))])
         seen[key] = i
         entries.append(_Entry(*key, Budget(float(item["abs"]), float(item["rel"]),
                                            item["reason"], f"/budget/{i}")))

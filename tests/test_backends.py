@@ -23,7 +23,7 @@ from tests.conftest import crafted_club, example_json, require_module
 
 EXAMPLE_PATH = resources.files("interchange.examples").joinpath("fitting-document.json")
 ENGINE_MODULES = {"mujoco": "mujoco", "drake": "pydrake", "dart": "dartpy",
-                  "pybullet": "pybullet"}
+                  "pybullet": "pybullet", "opensim": "opensim"}
 BACKENDS = list(ENGINE_MODULES)
 N = 20
 
@@ -240,10 +240,13 @@ def test_driven_grip_obeys_the_momentum_balance(name):
     np.testing.assert_allclose(angular, 0.2 * torque, rtol=0,
                                atol=1e-2 * np.linalg.norm(0.2 * torque))
     assert np.linalg.norm(linear) < 5e-3
-    # The shaft lags and twists relative to the grip, not relative to the world.
+    # The shaft lags and twists relative to the grip, not relative to the world. The step
+    # torque sets the shaft vibrating, which the first-order engines damp numerically: MuJoCo's
+    # lead/lag is −6.585, −6.642, −6.675, −6.694 mm at dt = 1e-4 … 1.25e-5 s (first order,
+    # extrapolating to −6.713 mm), OpenSim's −6.714 mm (tests/test_opensim_backend.py).
     deflection = plant.shaft_deflection()
-    assert deflection.lead_lag_m == pytest.approx(-6.585e-3, rel=1e-3)
-    assert deflection.twist_rad == pytest.approx(0.020206, rel=1e-3)
+    assert deflection.lead_lag_m == pytest.approx(-6.713e-3, rel=0.025)
+    assert deflection.twist_rad == pytest.approx(0.020201, rel=1e-3)
 
 
 def test_mujoco_momentum_error_is_first_order_in_the_step():

@@ -68,8 +68,9 @@ def test_backends_lists_each_with_status(capsys):
     for r in rows:
         assert set(r) >= {"name", "installed", "version", "capabilities", "install", "reason"}
     assert {r["name"] for r in rows} == {"mujoco", "drake", "dart", "pybullet", "opensim"}
-    opensim = next(r for r in rows if r["name"] == "opensim")
-    assert not opensim["installed"] and opensim["reason"] == "adapter not written yet"
+    for r in rows:
+        assert r["install"] == f'pip install "interchange-golf[{r["name"]}]"'
+        assert r["installed"] == (r["reason"] is None) == (r["version"] is not None)
 
 
 @pytest.mark.parametrize("argv, status, fragment", [

@@ -11,6 +11,7 @@ from pathlib import Path
 import jsonschema
 import pytest
 
+from backends import base
 from interchange import wire
 from interchange.cli import main
 from tests.conftest import require_module
@@ -178,14 +179,18 @@ def test_two_backends_are_compared_pairwise(capsys):
     assert len(pairwise) == 5 + 10 and all(v["pass"] for v in pairwise)
 
 
-def test_all_skips_unavailable_backends_with_the_reason(capsys):
+def test_all_skips_unavailable_backends_with_the_reason(capsys, monkeypatch):
     require_module("mujoco")
+    # An engine that does not import here: a registry entry whose module is missing.
+    monkeypatch.setitem(base.REGISTRY, "absent", ("backends.absent_engine_backend", "absent"))
     assert main(["conform", "--scenarios", "modes", "--format", "json"]) == 0
     captured = capsys.readouterr()
     out = json.loads(captured.out)
     skipped = {s["name"]: s for s in out["skipped_backends"]}
-    assert "opensim" in skipped
-    assert "skipping backend opensim: adapter not written yet" in captured.err
+    assert set(skipped) == {"absent"} | (set(base.REGISTRY) - set(base.available_backends()))
+    assert skipped["absent"]["install"] == 'pip install "interchange-golf[absent]"'
+    assert "skipping backend absent: not installed (No module named" in captured.err
     assert set(out["backends"]).isdisjoint(skipped)
-    assert main(["conform", "--backends", "opensim"]) == 2
-    assert "not available: adapter not written yet" in capsys.readouterr().err
+    assert main(["conform", "--backends", "absent"]) == 2
+    err = capsys.readouterr().err
+    assert "not installed" in err and 'pip install "interchange-golf[absent]"' in err

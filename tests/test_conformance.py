@@ -88,6 +88,33 @@ reason = "backend- and quantity-specific entry"
     assert budgets.find("modes", "torsion_1", ("mujoco",), "oracle") is None
 
 
+def test_a_pair_entry_beats_single_backend_entries_of_the_same_scenario(tmp_path):
+    path = tmp_path / "b.toml"
+    entry = ('[[budget]]\nscenario = "{s}"\nquantity = "{q}"\nbackend = "{b}"\n{v}'
+             'against = "backend"\nabs = 0.0\nrel = {r}\nreason = "entry for the test"\n')
+    path.write_text('budgets_version = "interchange/conformance-budgets/v1"\n'
+                    + entry.format(s="ring", q="*", b="pybullet", v="", r=0.5)
+                    + entry.format(s="ring", q="twist", b="opensim", v="", r=0.4)
+                    + entry.format(s="ring", q="*", b="opensim", v='versus = "pybullet"\n', r=1e-4)
+                    + entry.format(s="*", q="*", b="opensim", v='versus = "mujoco"\n', r=1e-5),
+                    encoding="utf-8")
+    budgets = load_budgets(path)
+    assert budgets.find("ring", "twist", ("pybullet", "opensim"), "backend").rel == 1e-4
+    assert budgets.find("ring", "twist", ("opensim", "pybullet"), "backend").rel == 1e-4
+    assert budgets.find("ring", "twist", ("opensim", "drake"), "backend").rel == 0.4
+    assert budgets.find("ring", "omega", ("pybullet", "drake"), "backend").rel == 0.5
+    # An exact scenario still beats a pair named for every scenario.
+    assert budgets.find("ring", "twist", ("opensim", "mujoco"), "backend").rel == 0.4
+    assert budgets.find("ring", "omega", ("opensim", "mujoco"), "backend").rel == 1e-5
+    assert budgets.find("other", "omega", ("mujoco", "opensim"), "backend").rel == 1e-5
+    path.write_text('budgets_version = "interchange/conformance-budgets/v1"\n'
+                    + entry.format(s="*", q="*", b="*", v='versus = "pybullet"\n', r=1e-4),
+                    encoding="utf-8")
+    with pytest.raises(DocumentError) as info:
+        load_budgets(path)
+    assert info.value.pointer == "/budget/0/versus"
+
+
 def test_bundled_budgets_are_valid_and_every_entry_has_a_reason():
     budgets = load_budgets()
     assert all(len(e.budget.reason) > 40 for e in budgets._entries)

@@ -5,7 +5,11 @@ PyBullet has no joint springs, so each step reads the joint states and commands
 τ = −k q − c q̇ (``TORQUE_CONTROL``) after disabling the default velocity motors (force 0).
 Because springs and damping are explicit, the step must resolve the chain's stiffest modes
 *including their damping*: with c = α k (α = 1e-4 s) the limit is about 2/(α ω_max²), and
-1e-5 s is unstable at N = 20 while 2e-6 s is stable (measured); 2e-6 s is declared.
+1e-5 s is unstable at N = 20 while 2e-6 s is stable (measured); 2e-6 s is declared on the
+clamped rigs. On the driven rig the free grip (polar inertia 8.9e-7 kg·m² about the shaft)
+and the shorter segments beyond a 267 mm grip make the stiffest damped mode stiffer: 2e-6 s
+blows up within 1 ms (momentum ~1e2 from a 0.01 rad twist, even with no load; it is stable
+there with α = 0, and at 1.5e-6 s), so the driven rig declares 1e-6 s.
 PyBullet's own ``jointDamping`` cannot replace the explicit damping: it has no effect on
 multibody joints (measured: q̇ unchanged after a step with jointDamping = 100). PyBullet's
 defaults that would change the physics are removed and reported: link damping 0 (default
@@ -27,6 +31,7 @@ is a fixed-point iteration on PyBullet's own kinematics, K q = J(q)ᵀ [F; τ].
 
 from __future__ import annotations
 
+from dataclasses import replace
 from importlib import metadata
 
 import numpy as np
@@ -44,6 +49,9 @@ __all__ = ["BACKEND", "PybulletBackend", "PybulletPlant", "MAX_JOINT_VELOCITY_RA
 
 _AXES = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 MAX_JOINT_VELOCITY_RAD_S = 1e4
+#: Declared step on the driven rig (free grip): 2e-6 s is unstable there, 1.5e-6 s stable
+#: (measured); half the unstable step.
+DRIVEN_TIME_STEP_S = 1e-6
 #: PyBullet's command arrays hold 128 degrees of freedom including a base's 6: beyond that,
 #: torques on the last joints are silently dropped (measured at N = 40: 123 joints + 6).
 MAX_DOFS = 128
@@ -324,21 +332,25 @@ class PybulletPlant:
 class PybulletBackend:
     name = "pybullet"
     extra = "pybullet"
-    # Not "driven": with a free base the explicit chain runs away under a grip torque (measured:
-    # momentum 1e2-1e3 after 0.02 s), cause not yet found; the driven scenario skips it.
-    capabilities = frozenset({"static", "modal", "free_vibration", "energies"})
+    capabilities = frozenset({"static", "modal", "free_vibration", "driven", "energies",
+                              "momentum"})
     default_settings = NumericalSettings(
         integrator="semi-implicit Euler (stepSimulation, no sub-steps)", time_step_s=2e-6,
         stiffness_treatment="explicit joint torques -k q each step (TORQUE_CONTROL)",
         damping_treatment="explicit joint torques -c qdot (c = alpha k); link and joint "
                           "damping 0; joint-velocity clamp raised to 1e4 rad/s")
+    #: The driven rig's step: a free grip makes the stiffest damped mode stiffer (see the
+    #: module docstring), and 2e-6 s is unstable there.
+    driven_settings = replace(default_settings, time_step_s=DRIVEN_TIME_STEP_S)
 
     def version(self) -> str:
         return metadata.version("pybullet")
 
     def build(self, model: ClubModel, rig: Rig,
               settings: NumericalSettings | None = None) -> PybulletPlant:
-        return PybulletPlant(model, rig, settings or self.default_settings)
+        if settings is None:
+            settings = self.default_settings if rig.clamped else self.driven_settings
+        return PybulletPlant(model, rig, settings)
 
 
 BACKEND = PybulletBackend()

@@ -188,6 +188,9 @@ def backend_status() -> list[dict[str, Any]]:
                      "version": backend.version() if backend else None,
                      "capabilities": sorted(backend.capabilities) if backend else [],
                      "settings": backend.default_settings.to_json() if backend else None,
+                     # a backend whose driven rig needs other settings says so (PyBullet)
+                     "driven_settings": (backend.driven_settings.to_json()
+                                         if hasattr(backend, "driven_settings") else None),
                      "install": f'pip install "interchange-golf[{extra}]"',
                      "reason": None if backend else f"not installed ({why})"})
     return rows

@@ -191,15 +191,11 @@ class OpenSimPlant:
         self._sim.realizeAcceleration(self._state)
         self._manager = None
 
-    def _vector(self, get) -> np.ndarray:
-        values = get()
-        return np.array([values.get(i) for i in range(values.size())])
-
     def joint_angles_rad(self) -> np.ndarray:
-        return self._vector(self._state.getQ)[self._free:].reshape(-1, 3)
+        return _numbers(self._state.getQ())[self._free:].reshape(-1, 3)
 
     def set_joint_state(self, angles_rad: np.ndarray, rates_rad_s: np.ndarray) -> None:
-        q, u = self._vector(self._state.getQ), self._vector(self._state.getU)
+        q, u = _numbers(self._state.getQ()), _numbers(self._state.getU())
         q[self._free:] = np.asarray(angles_rad, float).ravel()
         u[self._free:] = np.asarray(rates_rad_s, float).ravel()
         self._state.setQ(_to_vector(q))
@@ -233,8 +229,8 @@ class OpenSimPlant:
         except RuntimeError as exc:
             self._manager = None
             raise SimulationError(f"OpenSim failed before t = {time_s:.6g} s: {exc}") from None
-        q = self._vector(self._state.getQ)
-        if not (np.isfinite(q).all() and np.isfinite(self._vector(self._state.getU)).all()):
+        q = _numbers(self._state.getQ())
+        if not (np.isfinite(q).all() and np.isfinite(_numbers(self._state.getU())).all()):
             raise SimulationError(f"OpenSim became unstable at t = {self.time_s:.6g} s")
         if self._free and abs(q[1]) > _GIMBAL_LIMIT_RAD:
             raise SimulationError(
@@ -255,7 +251,7 @@ class OpenSimPlant:
 
     def _set_damping(self, values: np.ndarray) -> None:
         """Viscosity is a model property: change it, rebuild the system, carry the state over."""
-        time_s, q, u = self.time_s, self._vector(self._state.getQ), self._vector(self._state.getU)
+        time_s, q, u = self.time_s, _numbers(self._state.getQ()), _numbers(self._state.getU())
         for spring, value in zip(self._springs, values, strict=True):
             spring.setViscosity(float(value))
         self._state = self._sim.initSystem()
@@ -313,6 +309,10 @@ class OpenSimPlant:
         self._sim.printToXML(path)
 
 
+def _numbers(vector: "osim.Vector") -> np.ndarray:
+    return np.array([vector.get(i) for i in range(vector.size())])
+
+
 def _to_vector(values: np.ndarray) -> "osim.Vector":
     vector = osim.Vector(len(values), 0.0)
     for i, value in enumerate(values):
@@ -326,7 +326,8 @@ class OpenSimBackend:
     capabilities = frozenset({"static", "modal", "free_vibration", "driven", "energies",
                               "momentum"})
     default_settings = NumericalSettings(
-        integrator=f"CPodes (implicit BDF, variable step), accuracy {INTEGRATOR_ACCURACY:g}",
+        integrator=f"CPodes (implicit BDF, variable step up to the time step), accuracy "
+                   f"{INTEGRATOR_ACCURACY:g}",
         time_step_s=MAX_STEP_S,
         stiffness_treatment="implicit (SpringGeneralizedForce, Newton iterations of CPodes)",
         damping_treatment="implicit SpringGeneralizedForce viscosity c = α k")

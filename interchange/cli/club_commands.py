@@ -169,9 +169,12 @@ def cmd_backends(args: argparse.Namespace) -> int:
     for row in rows:
         if row["installed"]:
             settings = row["settings"]
+            driven = row["driven_settings"]
+            note = (f" (driven rig {driven['time_step_s']:g} s)"
+                    if driven and driven != settings else "")
             print(f"{row['name']:<9} yes  {row['version']:<10} "
                   f"{', '.join(row['capabilities'])}; {settings['integrator']} at "
-                  f"{settings['time_step_s']:g} s")
+                  f"{settings['time_step_s']:g} s{note}")
         else:
             hint = f"; {row['install']}" if row["install"] else ""
             print(f"{row['name']:<9} no   {'-':<10} {row['reason']}{hint}")

@@ -26,9 +26,12 @@ discontinuity, so the integrator restarts from the current state (zero-order hol
 Statics (``settle``): the springs' viscosity is raised to α = SETTLE_DAMPING_ALPHA_S and the
 model integrated to rest with the same implicit integrator, as the other engines do.
 
-OpenSim's free joint uses x-y-z Euler angles, singular when its middle angle reaches ±90°; a
-driven grip within 5° of that raises :class:`SimulationError` rather than return a degraded
-answer. Logging is quieted to warnings on import.
+OpenSim's free joint uses body-fixed x-y-z Euler angles, singular when the middle angle reaches
+±90°. The joint's frames are turned so that its axes are (y_B, x_B, −z_B): the swing's large
+rotation, about the swing-plane normal y_B, is the first angle and the forearm roll about the
+shaft the last, both unbounded; the middle one, a tilt about the face normal x_B, is the one
+that must stay below 90°. A driven grip within 5° of it raises :class:`SimulationError`
+rather than return a degraded answer. Logging is quieted to warnings on import.
 """
 
 from __future__ import annotations
@@ -54,7 +57,10 @@ _AXES = "xyz"
 INTEGRATOR_ACCURACY = 1e-7
 #: The largest step CPodes may take, reported as the time step (its own steps are ~1.7e-4 s).
 MAX_STEP_S = 1e-3
-#: Free-joint Euler angle (rad) beyond which the grip is too near its gimbal singularity.
+#: Orientation (body-fixed x-y-z Euler angles) of the free joint's frames in ground and in the
+#: grip: the joint's axes are y_B, x_B and −z_B (module docstring).
+_FREE_JOINT_EULER_XYZ_RAD = (np.pi, 0.0, -np.pi / 2)
+#: Free-joint middle Euler angle (rad) beyond which the grip is too near its singularity.
 _GIMBAL_LIMIT_RAD = np.deg2rad(85.0)
 
 
@@ -128,8 +134,9 @@ class OpenSimPlant:
                                    _vec3(model.root.cg_in_butt_m),
                                    _inertia(model.root.inertia_cg_in_butt_kg_m2))
             sim.addBody(self._grip)
-            sim.addJoint(osim.FreeJoint("grip_free", sim.getGround(), osim.Vec3(0), osim.Vec3(0),
-                                        self._grip, osim.Vec3(0), osim.Vec3(0)))
+            sim.addJoint(osim.FreeJoint("grip_free", sim.getGround(), osim.Vec3(0),
+                                        _vec3(_FREE_JOINT_EULER_XYZ_RAD), self._grip,
+                                        osim.Vec3(0), _vec3(_FREE_JOINT_EULER_XYZ_RAD)))
             parent = self._grip
         parts = [(f"segment_{i + 1}", seg.mass_kg, seg.cg_in_butt_m - [0, 0, j.s_m],
                   seg.inertia_cg_in_butt_kg_m2, j)
@@ -234,7 +241,8 @@ class OpenSimPlant:
             raise SimulationError(f"OpenSim became unstable at t = {self.time_s:.6g} s")
         if self._free and abs(q[1]) > _GIMBAL_LIMIT_RAD:
             raise SimulationError(
-                f"the grip's free joint (x-y-z Euler angles) is within 5° of its singularity at "
+                f"the grip has tilted within 5° of 90° about its face normal x_B, the "
+                f"singularity of OpenSim's free-joint Euler angles, at "
                 f"t = {self.time_s:.6g} s; OpenSim's answer would degrade")
         self._sim.realizeAcceleration(self._state)
 

@@ -2,8 +2,8 @@
 ``GimbalJoint`` per node with a ``SpringGeneralizedForce`` on each of its three coordinates.
 
 OpenSim's ``GimbalJoint`` is Simbody's body-fixed x-y-z gimbal, R = Rx(q₀) Ry(q₁) Rz(q₂): the
-coordinates of the other adapters (checked to 3e-17 in tests/test_backends.py), so the mass
-matrices compare entry by entry. Each spring carries stiffness k, rest length 0 and viscosity
+coordinates of the other adapters (checked to 1e-15 in tests/test_opensim_backend.py), so the
+mass matrices compare entry by entry (4.8e-16 of MuJoCo's). Each spring carries stiffness k, rest length 0 and viscosity
 c = α k. Nothing is written as an ``.osim`` string: bodies (``Body(name, m, com, Inertia)``, the
 inertia about the CoM in body axes), joints, forces and load actuators are constructed through
 the API and the model is only serialised on request (``OpenSimPlant.to_osim_xml``).
@@ -11,8 +11,8 @@ the API and the model is only serialised on request (``OpenSimPlant.to_osim_xml`
 Integration: OpenSim's integrators are variable-step. The explicit ones (Runge–Kutta–Merson,
 RK3, semi-explicit Euler) are held by the chain's stiff, damped torsion modes to steps of
 ~1e-6 s (measured 88–130 s wall per simulated second at N = 20); the implicit BDF integrator
-CPodes runs at 5.3 s/s with accuracy 1e-7 and is the one declared. Its steps are its own (about
-1.7e-4 s in free vibration); ``advance_to(t)`` asks ``Manager.integrate(t)``, which ends a step
+CPodes, declared at accuracy 1e-7, runs at 1.44 s/s in one call and 5.4 s/s stopped at every
+1 ms sample. Its steps are its own (about 1.7e-4 s in free vibration); ``advance_to(t)`` asks ``Manager.integrate(t)``, which ends a step
 exactly at t, so every reading is at the requested sample time with no interpolation error
 (a run integrated in one call and one stopped every 0.5 ms differ by 4e-11 rad, measured). The
 states the Manager would record on its variable grid are not kept (``setRecordStatesTrajectory``

@@ -12,11 +12,11 @@ Integration: OpenSim's integrators are variable-step. The explicit ones (Rungeâ€
 RK3, semi-explicit Euler) are held by the chain's stiff, damped torsion modes to steps of
 ~1e-6 s (measured 88â€“130 s wall per simulated second at N = 20); the implicit BDF integrator
 CPodes, declared at accuracy 1e-7, runs at 1.44 s/s in one call and 5.4 s/s stopped at every
-1 ms sample. Its steps are its own (about 1.7e-4 s in free vibration); ``advance_to(t)`` asks ``Manager.integrate(t)``, which ends a step
-exactly at t, so every reading is at the requested sample time with no interpolation error
-(a run integrated in one call and one stopped every 0.5 ms differ by 4e-11 rad, measured). The
-states the Manager would record on its variable grid are not kept (``setRecordStatesTrajectory``
-is off), so memory stays flat over long runs.
+1 ms sample. Its steps are its own (about 1.7e-4 s in free vibration); ``advance_to(t)`` asks
+``Manager.integrate(t)``, which ends a step exactly at t, so every reading is at the requested
+sample time with no interpolation error (a run integrated in one call and one stopped every
+0.5 ms differ by 4e-11 rad, measured). The states the Manager would record on its variable
+grid are not kept (``setRecordStatesTrajectory`` is off), so memory stays flat over long runs.
 
 Loads: a tip force at the shaft tip point and a torque, both fixed in world axes, are three
 ``PointActuator`` and three ``TorqueActuator`` (reaction on ground) whose actuation is

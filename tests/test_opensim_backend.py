@@ -149,3 +149,18 @@ def test_mujoco_converges_to_opensims_answer_at_first_order():
     errors = [m - exact for m in mujoco]
     assert 1.7 < errors[0] / errors[1] < 2.1 and 1.7 < errors[1] / errors[2] < 2.1
     assert 2 * mujoco[2] - mujoco[1] == pytest.approx(exact, rel=5e-4)
+
+
+def test_same_run_same_numbers():
+    # Variable steps, Newton iterations and restarts at load changes are all deterministic:
+    # two identical driven runs agree bit for bit (the archive test does this for MuJoCo).
+    doc = _doc()
+    runs = []
+    for _ in range(2):
+        plant = _plant("opensim", DrivenRig(doc.grip.length_m))
+        for k in range(1, 21):
+            plant.set_grip_load(np.zeros(3), np.array([0.0, 5.0 * 0.001 * (k - 1), 0.0]))
+            plant.advance_to(0.001 * k)
+        runs.append(np.concatenate([plant.joint_angles_rad().ravel(),
+                                    plant.head_pose_in_world().translation]))
+    assert np.array_equal(runs[0], runs[1])

@@ -171,9 +171,20 @@ class OpenSimPlant:
         self._sim = sim
         self._stiffness = np.array([k for j in model.joints for k in j.stiffness_nm_rad])
         self._damping = np.array([c for j in model.joints for c in j.damping_nms_rad])
-        self._free = 0 if self._grip is None else 6
+        self._free = 0 if self._grip is None else 6  # the grip's generalized speeds come first
         self._loads = np.zeros((2, 6))
         self._state = sim.initSystem()
+        # Spring angles and rates are addressed by name in the state-variable vector: Simbody
+        # keeps a spare q slot in the free joint (70 q's, 69 u's on the driven rig), so Q
+        # indices are not U indices.
+        array = sim.getStateVariableNames()
+        names = [array.get(i) for i in range(array.getSize())]
+        paths = [f"/jointset/node_{n}/q_{n}_{axis}" for n in range(len(model.joints))
+                 for axis in _AXES]
+        self._value_index = np.array([names.index(f"{p}/value") for p in paths])
+        self._speed_index = np.array([names.index(f"{p}/speed") for p in paths])
+        self._tilt = None if self._grip is None else \
+            sim.getCoordinateSet().get("grip_free_coord_1")
         self._manager = None
         self.reset()
 
@@ -183,10 +194,9 @@ class OpenSimPlant:
         return float(self._state.getTime())
 
     def reset(self) -> None:
-        n = self._state.getNU()
         self._state.setTime(0.0)
-        self._state.setQ(osim.Vector(n, 0.0))
-        self._state.setU(osim.Vector(n, 0.0))
+        self._state.setQ(osim.Vector(self._state.getNQ(), 0.0))
+        self._state.setU(osim.Vector(self._state.getNU(), 0.0))
         self._loads[:] = 0.0
         self._restart()
 
@@ -199,14 +209,14 @@ class OpenSimPlant:
         self._manager = None
 
     def joint_angles_rad(self) -> np.ndarray:
-        return _numbers(self._state.getQ())[self._free:].reshape(-1, 3)
+        values = _numbers(self._sim.getStateVariableValues(self._state))
+        return values[self._value_index].reshape(-1, 3)
 
     def set_joint_state(self, angles_rad: np.ndarray, rates_rad_s: np.ndarray) -> None:
-        q, u = _numbers(self._state.getQ()), _numbers(self._state.getU())
-        q[self._free:] = np.asarray(angles_rad, float).ravel()
-        u[self._free:] = np.asarray(rates_rad_s, float).ravel()
-        self._state.setQ(_to_vector(q))
-        self._state.setU(_to_vector(u))
+        values = _numbers(self._sim.getStateVariableValues(self._state))
+        values[self._value_index] = np.asarray(angles_rad, float).ravel()
+        values[self._speed_index] = np.asarray(rates_rad_s, float).ravel()
+        self._sim.setStateVariableValues(self._state, _to_vector(values))
         self._restart()
 
     def set_tip_load(self, force_in_world_n, torque_in_world_nm) -> None:
@@ -239,7 +249,7 @@ class OpenSimPlant:
         q = _numbers(self._state.getQ())
         if not (np.isfinite(q).all() and np.isfinite(_numbers(self._state.getU())).all()):
             raise SimulationError(f"OpenSim became unstable at t = {self.time_s:.6g} s")
-        if self._free and abs(q[1]) > _GIMBAL_LIMIT_RAD:
+        if self._tilt is not None and abs(self._tilt.getValue(self._state)) > _GIMBAL_LIMIT_RAD:
             raise SimulationError(
                 f"the grip has tilted within 5° of 90° about its face normal x_B, the "
                 f"singularity of OpenSim's free-joint Euler angles, at "

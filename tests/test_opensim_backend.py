@@ -38,15 +38,19 @@ def _rotation(axis: int, angle: float) -> np.ndarray:
     return r
 
 
-def test_gimbal_coordinates_are_x_then_y_then_z():
-    plant = _plant("opensim", CantileverRig(0.127))
-    angles = np.zeros((N + 1, 3))
-    angles[0] = (0.3, -0.2, 0.5)
-    plant.set_joint_state(angles, np.zeros_like(angles))
-    first = plant.segment_poses_in_world()[0]
+@pytest.mark.parametrize("root_m", [0.127, 0.2667])
+def test_gimbal_coordinates_are_x_then_y_then_z(root_m):
+    # Clamped, and on the driven rig, whose free joint keeps a spare q slot (70 q's for 69
+    # u's): the spring angles are addressed by name, so they round-trip either way.
+    plant = _plant("opensim", CantileverRig(root_m) if root_m < 0.2 else DrivenRig(root_m))
+    angles, rates = np.zeros((N + 1, 3)), np.zeros((N + 1, 3))
+    angles[0], angles[N], rates[3] = (0.3, -0.2, 0.5), (0.0, 0.0, 0.01), (1.0, 2.0, 3.0)
+    plant.set_joint_state(angles, rates)
+    np.testing.assert_array_equal(plant.joint_angles_rad(), angles)
+    first = plant.butt_pose_in_world().inverse() @ plant.segment_poses_in_world()[0]
     expected = _rotation(0, 0.3) @ _rotation(1, -0.2) @ _rotation(2, 0.5)
     np.testing.assert_allclose(first.rotation, expected, rtol=0, atol=1e-15)
-    np.testing.assert_allclose(first.translation, [0.0, 0.0, 0.127], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(first.translation, [0.0, 0.0, root_m], rtol=0, atol=1e-15)
 
 
 @pytest.mark.parametrize("rig", [CantileverRig(0.127), DrivenRig(0.2667)])

@@ -88,6 +88,10 @@ class Plant(Protocol):
 
 
 class Backend(Protocol):
+    """An engine adapter. A backend whose driven rig needs other settings than its clamped
+    rigs also has ``driven_settings`` (PyBullet), which ``build`` uses when none are given
+    and ``backend_status`` reports."""
+
     name: str
     extra: str
     capabilities: frozenset[str]

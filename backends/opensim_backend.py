@@ -75,7 +75,7 @@ def _inertia(tensor: np.ndarray) -> "osim.Inertia":
 
 
 def _array(vec) -> np.ndarray:
-    return np.array([vec.get(i) for i in range(3)])
+    return np.array(vec.to_numpy(), float)
 
 
 def _pose(body, state) -> RigidTransform:
@@ -97,19 +97,16 @@ class _Load:
             push.set_point_is_global(False)
             push.set_direction(_vec3(np.eye(3)[i]))
             push.set_force_is_global(True)
-            push.setOptimalForce(1.0)
-            push.setMinControl(-np.inf)
-            push.setMaxControl(np.inf)
-            model.addForce(push)
             self.actuators.append(push)
         for i, axis in enumerate(_AXES):
             twist = osim.TorqueActuator(body, model.getGround(), _vec3(np.eye(3)[i]), True)
             twist.setName(f"{name}_torque_{axis}")
-            twist.setOptimalForce(1.0)
-            twist.setMinControl(-np.inf)
-            twist.setMaxControl(np.inf)
-            model.addForce(twist)
             self.actuators.append(twist)
+        for actuator in self.actuators:  # unit gain, unbounded: the override is the load
+            actuator.setOptimalForce(1.0)
+            actuator.setMinControl(-np.inf)
+            actuator.setMaxControl(np.inf)
+            model.addForce(actuator)
 
     def write(self, state, values: np.ndarray) -> None:
         for actuator, value in zip(self.actuators, values, strict=True):
@@ -303,8 +300,7 @@ class OpenSimPlant:
     def _full_mass_matrix(self) -> np.ndarray:
         matrix = osim.Matrix()
         self._sim.getMatterSubsystem().calcM(self._state, matrix)
-        return np.array([[matrix.get(i, j) for j in range(matrix.ncol())]
-                         for i in range(matrix.nrow())])
+        return np.array(matrix.to_numpy(), float)
 
     def mass_matrix(self) -> np.ndarray:
         return self._full_mass_matrix()[self._free:, self._free:]
@@ -328,14 +324,11 @@ class OpenSimPlant:
 
 
 def _numbers(vector: "osim.Vector") -> np.ndarray:
-    return np.array([vector.get(i) for i in range(vector.size())])
+    return np.array(vector.to_numpy(), float)  # a copy: never a view of OpenSim's memory
 
 
 def _to_vector(values: np.ndarray) -> "osim.Vector":
-    vector = osim.Vector(len(values), 0.0)
-    for i, value in enumerate(values):
-        vector.set(i, float(value))
-    return vector
+    return osim.Vector.createFromMat(np.ascontiguousarray(values, float))
 
 
 class OpenSimBackend:

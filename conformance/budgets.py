@@ -58,8 +58,7 @@ class Budgets:
             if e.scenario not in ("*", scenario) or e.quantity not in ("*", quantity):
                 continue
             named = [b for b in (e.backend, e.versus) if b != "*"]
-            if any(b not in backends for b in named) or (len(named) == 2 and
-                                                         named[0] == named[1]):
+            if any(b not in backends for b in named):
                 continue
             rank = 8 * (e.scenario != "*") + 2 * len(named) + (e.quantity != "*")
             if rank > best_rank:
@@ -81,10 +80,11 @@ def load_budgets(path: str | Path | None = None) -> Budgets:
     seen: dict[tuple, int] = {}
     for i, item in enumerate(data["budget"]):
         versus = item.get("versus", "*")
-        if versus != "*" and (item["against"] != "backend" or item.get("backend", "*") == "*"):
+        if versus != "*" and (item["against"] != "backend"
+                              or item.get("backend", "*") in ("*", versus)):
             raise DocumentError(str(path), [Violation(
                 f"/budget/{i}/versus", "'versus' names the second engine of a pair: it needs "
-                "against = \"backend\" and a named backend", versus)])
+                "against = \"backend\" and a different, named backend", versus)])
         key = (item["scenario"], item["quantity"], item.get("backend", "*"), item["against"],
                versus)
         if key in seen:

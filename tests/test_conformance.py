@@ -113,6 +113,11 @@ def test_a_pair_entry_beats_single_backend_entries_of_the_same_scenario(tmp_path
     with pytest.raises(DocumentError) as info:
         load_budgets(path)
     assert info.value.pointer == "/budget/0/versus"
+    path.write_text('budgets_version = "interchange/conformance-budgets/v1"\n'
+                    + entry.format(s="*", q="*", b="opensim", v='versus = "opensim"\n', r=1e-4),
+                    encoding="utf-8")
+    with pytest.raises(DocumentError, match="different, named backend"):
+        load_budgets(path)
 
 
 def test_bundled_budgets_are_valid_and_every_entry_has_a_reason():

@@ -9,13 +9,16 @@ world frame (the butt frame of the undeformed club, docs/club-model.md) and SI u
 from __future__ import annotations
 
 import importlib
-from dataclasses import asdict, dataclass
+import os
+import sys
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, replace
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from interchange.club_model import ClubModel
-from interchange.errors import InterchangeError
+from interchange.errors import ModelError, SimulationError, UsageError
 from interchange.rigs import Rig
 from interchange.spatial import RigidTransform, ShaftDeflection, cross3, shaft_deflection
 
@@ -23,25 +26,53 @@ __all__ = ["NumericalSettings", "Plant", "Backend", "BackendUnavailableError",
            "SimulationError", "REGISTRY", "available_backends", "get_backend", "backend_status",
            "head_twist_at_face_centre", "face_centre_velocity", "skipped_backends",
            "deflection_of", "head_pose_of", "head_pose_from_tip", "momentum_of_bodies", "step_until_at_rest",
-           "SETTLE_DAMPING_ALPHA_S"]
+           "SETTLE_DAMPING_ALPHA_S", "check_fits", "declared_settings", "refuse_grip_load_when_clamped",
+           "FIRST_ORDER_IMPLICIT", "NO_NUMERICAL_DAMPING", "quiet_stderr"]
 
 
-class BackendUnavailableError(InterchangeError):
-    """An unknown backend, or one whose engine is not installed."""
+class BackendUnavailableError(UsageError):
+    """An unknown backend, or one whose engine is not installed (a usage error: exit 2)."""
 
 
-class SimulationError(InterchangeError):
-    """A simulation became unstable or produced non-finite state; never returned as data."""
+#: ``NumericalSettings.numerical_damping`` of a first-order implicit step (backward Euler in the
+#: velocities): it damps a lightly damped mode of angular frequency ω by ζ ≈ ω·dt/2 on top of
+#: the model's own damping (per step the undamped amplitude shrinks by 1/√(1 + ω²dt²)).
+FIRST_ORDER_IMPLICIT = "first-order implicit"
+#: ``NumericalSettings.numerical_damping`` of a scheme whose own damping is negligible at its
+#: declared step: symplectic Euler (|λ|² = 1 − 2ζω·dt exactly, no added damping) or an
+#: error-controlled variable-step integrator.
+NO_NUMERICAL_DAMPING = "none"
 
 
 @dataclass(frozen=True)
 class NumericalSettings:
-    """What a backend integrates with; reported with every result."""
+    """What a backend integrates with; reported with every result.
+
+    ``variable_step``: the integrator chooses its own steps (``time_step_s`` is then the largest
+    it may take, and a scenario's ``fixed_step_s`` does not apply). ``numerical_damping``: the
+    damping the step itself adds to a vibration mode (:data:`FIRST_ORDER_IMPLICIT` or
+    :data:`NO_NUMERICAL_DAMPING`), which the damping oracle adds to the model's.
+    """
 
     integrator: str
     time_step_s: float
     stiffness_treatment: str
     damping_treatment: str
+    variable_step: bool = False
+    numerical_damping: str = NO_NUMERICAL_DAMPING
+
+    def __post_init__(self) -> None:
+        if self.numerical_damping not in (FIRST_ORDER_IMPLICIT, NO_NUMERICAL_DAMPING):
+            raise ValueError(f"unknown numerical_damping {self.numerical_damping!r}")
+
+    def step_damping_ratio(self, omega_rad_s: float) -> float:
+        """The damping ratio the step adds to a mode of angular frequency ``omega_rad_s``."""
+        if self.numerical_damping == FIRST_ORDER_IMPLICIT:
+            return 0.5 * omega_rad_s * self.time_step_s
+        return 0.0
+
+    def with_time_step(self, time_step_s: float) -> "NumericalSettings":
+        return replace(self, time_step_s=float(time_step_s))
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -102,19 +133,61 @@ class Backend(Protocol):
               settings: NumericalSettings | None = None) -> Plant: ...
 
 
+def declared_settings(backend: Backend, rig: Rig) -> NumericalSettings:
+    """The settings ``backend`` declares for ``rig``: its ``driven_settings`` on a free (driven)
+    rig where it has them, else its ``default_settings``."""
+    if not rig.clamped and hasattr(backend, "driven_settings"):
+        return backend.driven_settings
+    return backend.default_settings
+
+
+def check_fits(model: ClubModel, rig: Rig) -> None:
+    """Refuse a club model whose rigid root is not the rig's (built for another rig)."""
+    if abs(rig.root_m - model.root_m) > 1e-12:
+        raise ModelError(f"the club model's root length ({model.root_m * 1e3:g} mm) must equal "
+                         f"the {rig.name} rig's ({rig.root_m * 1e3:g} mm)")
+
+
+def refuse_grip_load_when_clamped(rig: Rig) -> None:
+    if rig.clamped:
+        raise ModelError("grip loads need a driven rig (the grip is clamped here)")
+
+
+@contextmanager
+def quiet_stderr():
+    """Silence what C code writes to file descriptor 2 (an engine's banner on import), keeping
+    Python's ``sys.stderr`` working; nothing the project reports goes through it meanwhile."""
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError):  # no real descriptor (e.g. captured by a test runner)
+        yield
+        return
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
 #: Stiffness-proportional damping coefficient (s) used while settling to a static equilibrium:
 #: near-critical for a driver's first bending mode (ζ = α ω / 2 ≈ 0.5 at 21 rad/s).
 SETTLE_DAMPING_ALPHA_S = 0.05
 
 
 def step_until_at_rest(plant: Plant, tolerance_rad: float, max_time_s: float,
-                       interval_s: float = 0.05) -> None:
-    """Advance until no spring angle changes by more than ``tolerance_rad`` in ``interval_s``."""
+                       interval_s: float = 0.05, relative: float = 0.0) -> None:
+    """Advance until no spring angle changes by more than ``tolerance_rad`` + ``relative`` ×
+    the largest angle in ``interval_s`` (a solver with a relative tolerance, such as Drake's
+    SAP, needs the relative part: its angles jitter in proportion to the load)."""
     start, previous = plant.time_s, plant.joint_angles_rad()
     while plant.time_s - start < max_time_s:
         plant.advance_to(plant.time_s + interval_s)
         current = plant.joint_angles_rad()
-        if np.abs(current - previous).max() < tolerance_rad:
+        limit = tolerance_rad + relative * float(np.abs(current).max())
+        if np.abs(current - previous).max() < limit:
             return
         previous = current
     raise SimulationError(f"no static equilibrium within {max_time_s:g} s of settling")

@@ -15,8 +15,9 @@ from importlib import metadata
 import dartpy as dart
 import numpy as np
 
-from backends.base import (SETTLE_DAMPING_ALPHA_S, NumericalSettings, SimulationError,
-                           deflection_of, head_pose_of, momentum_of_bodies, step_until_at_rest)
+from backends.base import (FIRST_ORDER_IMPLICIT, SETTLE_DAMPING_ALPHA_S, NumericalSettings,
+                           SimulationError, check_fits, deflection_of, head_pose_of,
+                           momentum_of_bodies, refuse_grip_load_when_clamped, step_until_at_rest)
 from interchange.club_model import ClubModel
 from interchange.rigs import Rig
 from interchange.spatial import RigidTransform, ShaftDeflection
@@ -40,8 +41,7 @@ class DartPlant:
     """A club on a rig in DART; world = the undeformed butt frame."""
 
     def __init__(self, model: ClubModel, rig: Rig, settings: NumericalSettings) -> None:
-        if abs(rig.root_m - model.root_m) > 1e-12:
-            raise ValueError("the club model's root length must equal the rig's root_m")
+        check_fits(model, rig)
         self.model, self.rig, self.settings = model, rig, settings
         self._world = dart.simulation.World()
         self._world.setGravity(np.zeros(3))
@@ -109,8 +109,7 @@ class DartPlant:
         self._loads[0] = np.concatenate([force_in_world_n, torque_in_world_nm])
 
     def set_grip_load(self, force_in_world_n, torque_in_world_nm) -> None:
-        if self._grip is None:
-            raise ValueError("grip loads need a driven rig (the grip is clamped here)")
+        refuse_grip_load_when_clamped(self.rig)
         self._loads[1] = np.concatenate([force_in_world_n, torque_in_world_nm])
 
     def advance_to(self, time_s: float) -> None:
@@ -205,7 +204,8 @@ class DartBackend:
     default_settings = NumericalSettings(
         integrator="semi-implicit Euler (DART World.step)", time_step_s=1e-4,
         stiffness_treatment="implicit (EulerJoint spring stiffness)",
-        damping_treatment="implicit joint damping coefficients c = α k")
+        damping_treatment="implicit joint damping coefficients c = α k",
+        numerical_damping=FIRST_ORDER_IMPLICIT)
 
     def version(self) -> str:
         return metadata.version("dartpy")

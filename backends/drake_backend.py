@@ -1,7 +1,7 @@
 """Drake adapter: the lumped club in a discrete ``MultibodyPlant`` (SAP), three revolute joints
 per node through two massless intermediate bodies.
 
-Settings (ENGINE_NOTES.md, re-measured in tests/test_backends.py): time step 1e-4 s with the
+Settings (measured in tests/test_backends.py and docs/club-model.md): time step 1e-4 s with the
 SAP solver. Spring stiffness is a ``JointActuator`` with ``PdControllerGains(p = k, d = 0)``
 and desired state 0, which SAP treats implicitly; damping is joint damping c = α k, also
 implicit. (``RevoluteSpring`` and bushings are applied explicitly and are unstable at this
@@ -23,8 +23,9 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from backends.base import (SETTLE_DAMPING_ALPHA_S, NumericalSettings, SimulationError,
-                           deflection_of, head_pose_of, step_until_at_rest)
+from backends.base import (FIRST_ORDER_IMPLICIT, SETTLE_DAMPING_ALPHA_S, NumericalSettings,
+                           SimulationError, check_fits, deflection_of, head_pose_of,
+                           refuse_grip_load_when_clamped, step_until_at_rest)
 from interchange.club_model import ClubModel
 from interchange.rigs import Rig
 from interchange.spatial import RigidTransform, ShaftDeflection, cross3
@@ -32,8 +33,12 @@ from interchange.spatial import RigidTransform, ShaftDeflection, cross3
 __all__ = ["BACKEND", "DrakeBackend", "DrakePlant"]
 
 _AXES = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
-#: Settling stops when no angle moves more than this in 0.05 s (SAP's convergence floor ×5).
-SAP_SETTLE_TOLERANCE_RAD = 5e-10
+#: Settling stops when no angle moves more than this fraction of the largest joint angle in
+#: 0.05 s: SAP converges to a relative tolerance, and at rest its angles jitter by ~1e-10 rad per
+#: 0.05 s under a 1 N tip load (largest joint angle 1.5e-3 rad: 7e-8 of it) and proportionally
+#: less under smaller loads (measured). 3e-7 is 4.5e-10 rad at 1 N; an absolute 5e-10 rad, used
+#: before, stopped a 0.01 N equilibrium 0.2 % short.
+SAP_SETTLE_RELATIVE = 3e-7
 
 
 def _inertia(mass: float, cg: np.ndarray, inertia: np.ndarray) -> SpatialInertia:
@@ -46,8 +51,7 @@ class DrakePlant:
     """A club on a clamped rig in Drake; world = the undeformed butt frame."""
 
     def __init__(self, model: ClubModel, rig: Rig, settings: NumericalSettings) -> None:
-        if abs(rig.root_m - model.root_m) > 1e-12:
-            raise ValueError("the club model's root length must equal the rig's root_m")
+        check_fits(model, rig)
         self.model, self.rig, self.settings = model, rig, settings
         builder = DiagramBuilder()
         plant = builder.AddSystem(MultibodyPlant(settings.time_step_s))
@@ -143,8 +147,7 @@ class DrakePlant:
         self._push_loads()
 
     def set_grip_load(self, force_in_world_n, torque_in_world_nm) -> None:
-        if self._grip is None:
-            raise ValueError("grip loads need a driven rig (the grip is clamped here)")
+        refuse_grip_load_when_clamped(self.rig)
         self._loads[1] = np.concatenate([force_in_world_n, torque_in_world_nm])
         self._push_loads()
 
@@ -180,16 +183,13 @@ class DrakePlant:
             raise SimulationError(f"Drake became unstable at t = {self.time_s:.6g} s "
                                   f"(dt = {self.settings.time_step_s:g} s)")
 
-    def settle(self, tolerance_rad: float = SAP_SETTLE_TOLERANCE_RAD,
-               max_time_s: float = 30.0) -> None:
-        """Static solve: damp near-critically (α = SETTLE_DAMPING_ALPHA_S) and step to rest.
-
-        The default tolerance is SAP's floor: at rest its solver leaves the angles jittering
-        by ~1e-10 rad per 0.05 s (measured), so 1e-12 is never reached."""
+    def settle(self, tolerance_rad: float = 1e-12, max_time_s: float = 30.0) -> None:
+        """Static solve: damp near-critically (α = SETTLE_DAMPING_ALPHA_S) and step to rest,
+        to ``tolerance_rad`` plus SAP's relative floor (:data:`SAP_SETTLE_RELATIVE`)."""
         for joint, k in zip(self._joints, self._stiffness, strict=True):
             joint.SetDamping(self._plant_context, SETTLE_DAMPING_ALPHA_S * float(k))
         try:
-            step_until_at_rest(self, tolerance_rad, max_time_s)
+            step_until_at_rest(self, tolerance_rad, max_time_s, relative=SAP_SETTLE_RELATIVE)
         finally:
             for joint, c in zip(self._joints, self._damping, strict=True):
                 joint.SetDamping(self._plant_context, float(c))
@@ -257,7 +257,8 @@ class DrakeBackend:
     default_settings = NumericalSettings(
         integrator="discrete SAP", time_step_s=1e-4,
         stiffness_treatment="implicit (JointActuator PD gains p = k, desired state 0, in SAP)",
-        damping_treatment="implicit joint damping c = α k")
+        damping_treatment="implicit joint damping c = α k",
+        numerical_damping=FIRST_ORDER_IMPLICIT)
 
     def version(self) -> str:
         return metadata.version("drake")

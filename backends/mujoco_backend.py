@@ -1,6 +1,6 @@
 """MuJoCo adapter: the lumped club built with ``MjSpec`` (no XML), three hinges per node.
 
-Settings (ENGINE_NOTES.md, re-measured in tests/test_backends.py): the discrete integrator
+Settings (measured in tests/test_backends.py and docs/club-model.md): the discrete integrator
 (``mjINT_DISCRETE``) at 1e-4 s, under which joint stiffness and damping are integrated
 implicitly, so the chain's ~10 kHz torsion modes do not limit the step. Joint springs are
 MuJoCo joint ``stiffness`` and ``damping`` (c = α k). A non-finite state, or MuJoCo's
@@ -10,11 +10,14 @@ bad-acceleration warning (after which it silently resets the state), raises
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import mujoco
 import numpy as np
 
-from backends.base import (SETTLE_DAMPING_ALPHA_S, NumericalSettings, SimulationError,
-                           deflection_of, head_pose_of, step_until_at_rest)
+from backends.base import (FIRST_ORDER_IMPLICIT, SETTLE_DAMPING_ALPHA_S, NumericalSettings,
+                           SimulationError, check_fits, deflection_of, head_pose_of,
+                           refuse_grip_load_when_clamped, step_until_at_rest)
 from interchange.club_model import ClubModel
 from interchange.rigs import Rig
 from interchange.spatial import RigidTransform, ShaftDeflection, cross3, quat_to_matrix
@@ -22,6 +25,19 @@ from interchange.spatial import RigidTransform, ShaftDeflection, cross3, quat_to
 __all__ = ["BACKEND", "MujocoBackend", "MujocoPlant"]
 
 _AXES = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+
+
+@contextmanager
+def _warnings_captured(into: list[str]):
+    """MuJoCo's warnings go to ``into`` while stepping, instead of to the terminal and a
+    ``MUJOCO_LOG.TXT`` in the user's directory (MuJoCo's default handler); the handler is
+    global, so the previous one is put back afterwards."""
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(into.append)
+    try:
+        yield into
+    finally:
+        mujoco.set_mju_user_warning(previous)
 
 
 def _set_inertial(body, mass: float, cg: np.ndarray, inertia: np.ndarray) -> None:
@@ -36,8 +52,7 @@ class MujocoPlant:
     """A club on a clamped rig in MuJoCo; world = the undeformed butt frame."""
 
     def __init__(self, model: ClubModel, rig: Rig, settings: NumericalSettings) -> None:
-        if abs(rig.root_m - model.root_m) > 1e-12:
-            raise ValueError("the club model's root length must equal the rig's root_m")
+        check_fits(model, rig)
         self.model, self.rig, self.settings = model, rig, settings
         spec = mujoco.MjSpec()
         spec.option.timestep = settings.time_step_s
@@ -123,8 +138,7 @@ class MujocoPlant:
         self._apply_load()
 
     def set_grip_load(self, force_in_world_n, torque_in_world_nm) -> None:
-        if self.rig.clamped:
-            raise ValueError("grip loads need a driven rig (the grip is clamped here)")
+        refuse_grip_load_when_clamped(self.rig)
         self._loads[1] = np.concatenate([force_in_world_n, torque_in_world_nm])
         self._apply_load()
 
@@ -141,30 +155,32 @@ class MujocoPlant:
             d.xfrc_applied[body, :3] = force
             d.xfrc_applied[body, 3:] = torque + cross3(lever, force)
 
-    def _check(self) -> None:
+    def _check(self, warnings: list[str]) -> None:
         # MuJoCo resets the state after a bad acceleration, so the warning counter (which
         # persists) is the evidence; non-finite values are the other.
         if (self._data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
                 or not np.isfinite(self._data.qpos).all()):
+            said = f"; MuJoCo: {warnings[-1]}" if warnings else ""
             raise SimulationError(f"MuJoCo became unstable at t = {self.time_s:.6g} s "
                                   f"({self.settings.integrator}, dt = "
-                                  f"{self.settings.time_step_s:g} s)")
+                                  f"{self.settings.time_step_s:g} s){said}")
 
     def advance_to(self, time_s: float) -> None:
         dt = self.settings.time_step_s
         steps = max(0, int(round(time_s / dt)) - self._steps)
         self._steps += steps
-        if not self._loads[:, :3].any():  # no force whose lever moves: step in C
-            self._apply_load()
-            if steps:
-                mujoco.mj_step(self._mj, self._data, nstep=steps)
-        else:  # a tip force's moment about the CoM changes with the pose: re-apply each step
-            for _ in range(steps):
+        with _warnings_captured([]) as warnings:
+            if not self._loads[:, :3].any():  # no force whose lever moves: step in C
                 self._apply_load()
-                mujoco.mj_step(self._mj, self._data)
-                if not np.isfinite(self._data.qpos[0]):
-                    break
-        self._check()
+                if steps:
+                    mujoco.mj_step(self._mj, self._data, nstep=steps)
+            else:  # a tip force's moment about the CoM changes with the pose: re-apply it
+                for _ in range(steps):
+                    self._apply_load()
+                    mujoco.mj_step(self._mj, self._data)
+                    if not np.isfinite(self._data.qpos[0]):
+                        break
+        self._check(warnings)
         # mj_step leaves the derived quantities (xpos, xquat, cvel, ...) at the state *before*
         # its last step; recompute them so every reading is of the current state (found by the
         # cross-engine free-vibration comparison: readings lagged Drake's by one step).
@@ -248,7 +264,8 @@ class MujocoBackend:
     default_settings = NumericalSettings(
         integrator="mjINT_DISCRETE", time_step_s=1e-4,
         stiffness_treatment="implicit (joint stiffness in the discrete integrator)",
-        damping_treatment="implicit, stiffness-proportional joint damping c = α k")
+        damping_treatment="implicit, stiffness-proportional joint damping c = α k",
+        numerical_damping=FIRST_ORDER_IMPLICIT)
 
     def version(self) -> str:
         return mujoco.__version__

@@ -41,8 +41,9 @@ from importlib import metadata
 import numpy as np
 import opensim as osim
 
-from backends.base import (SETTLE_DAMPING_ALPHA_S, NumericalSettings, SimulationError,
-                           deflection_of, head_pose_of, step_until_at_rest)
+from backends.base import (SETTLE_DAMPING_ALPHA_S, NumericalSettings, SimulationError, check_fits,
+                           deflection_of, head_pose_of, refuse_grip_load_when_clamped,
+                           step_until_at_rest)
 from interchange.club_model import ClubModel
 from interchange.rigs import Rig
 from interchange.spatial import RigidTransform, ShaftDeflection
@@ -118,8 +119,7 @@ class OpenSimPlant:
     """A club on a rig in OpenSim; ground = the undeformed butt frame."""
 
     def __init__(self, model: ClubModel, rig: Rig, settings: NumericalSettings) -> None:
-        if abs(rig.root_m - model.root_m) > 1e-12:
-            raise ValueError("the club model's root length must equal the rig's root_m")
+        check_fits(model, rig)
         self.model, self.rig, self.settings = model, rig, settings
         sim = osim.Model()
         sim.setName("club")
@@ -221,8 +221,7 @@ class OpenSimPlant:
         self._restart()
 
     def set_grip_load(self, force_in_world_n, torque_in_world_nm) -> None:
-        if self._grip is None:
-            raise ValueError("grip loads need a driven rig (the grip is clamped here)")
+        refuse_grip_load_when_clamped(self.rig)
         self._loads[1] = np.concatenate([force_in_world_n, torque_in_world_nm])
         self._restart()
 
@@ -341,7 +340,8 @@ class OpenSimBackend:
                    f"{INTEGRATOR_ACCURACY:g}",
         time_step_s=MAX_STEP_S,
         stiffness_treatment="implicit (SpringGeneralizedForce, Newton iterations of CPodes)",
-        damping_treatment="implicit SpringGeneralizedForce viscosity c = α k")
+        damping_treatment="implicit SpringGeneralizedForce viscosity c = α k",
+        variable_step=True)
 
     def version(self) -> str:
         return metadata.version("opensim")

@@ -35,12 +35,15 @@ from dataclasses import replace
 from importlib import metadata
 
 import numpy as np
-import pybullet as pb
 
-from backends.base import (NumericalSettings, SimulationError, deflection_of, head_pose_of,
-                           momentum_of_bodies)
+from backends.base import (NO_NUMERICAL_DAMPING, NumericalSettings, SimulationError, check_fits,
+                           declared_settings, deflection_of, head_pose_of, momentum_of_bodies,
+                           quiet_stderr, refuse_grip_load_when_clamped)
+
+with quiet_stderr():  # PyBullet prints its build time on stderr when imported
+    import pybullet as pb
 from interchange.club_model import ClubModel
-from interchange.errors import UsageError
+from interchange.errors import EngineLimitError, ModelError
 from interchange.rigs import Rig
 from interchange.spatial import (RigidTransform, ShaftDeflection, matrix_to_quat,
                                  quat_to_matrix, quat_xyzw_to_wxyz)
@@ -70,11 +73,10 @@ class PybulletPlant:
     """A club on a rig in PyBullet (one DIRECT client per plant); world = the butt frame."""
 
     def __init__(self, model: ClubModel, rig: Rig, settings: NumericalSettings) -> None:
-        if abs(rig.root_m - model.root_m) > 1e-12:
-            raise ValueError("the club model's root length must equal the rig's root_m")
+        check_fits(model, rig)
         dofs = 3 * len(model.joints) + 6
         if dofs > MAX_DOFS:
-            raise UsageError(f"PyBullet handles at most {MAX_DOFS} degrees of freedom; "
+            raise EngineLimitError(f"PyBullet handles at most {MAX_DOFS} degrees of freedom; "
                              f"{len(model.segments)} segments need {dofs} (use N ≤ 39)")
         self.model, self.rig, self.settings = model, rig, settings
         self._client = c = pb.connect(pb.DIRECT)
@@ -182,8 +184,7 @@ class PybulletPlant:
         self._loads[0] = np.concatenate([force_in_world_n, torque_in_world_nm])
 
     def set_grip_load(self, force_in_world_n, torque_in_world_nm) -> None:
-        if self.rig.clamped:
-            raise ValueError("grip loads need a driven rig (the grip is clamped here)")
+        refuse_grip_load_when_clamped(self.rig)
         self._loads[1] = np.concatenate([force_in_world_n, torque_in_world_nm])
 
     def _point(self, link: int) -> list[float]:
@@ -219,12 +220,20 @@ class PybulletPlant:
         if not (np.isfinite(q).all() and np.isfinite(v).all()):
             raise SimulationError(f"PyBullet became unstable at t = {self.time_s:.6g} s "
                                   f"(dt = {self.settings.time_step_s:g} s)")
+        if np.abs(v).max() >= 0.999 * MAX_JOINT_VELOCITY_RAD_S:
+            # An unstable explicit step does not always overflow: PyBullet clamps joint rates,
+            # and the chain then spins steadily at the clamp (seen with a 1 g, 50 mm grip whose
+            # polar inertia is 1.5e-7 kg·m²), finite and wrong.
+            raise SimulationError(f"PyBullet became unstable at t = {self.time_s:.6g} s: a "
+                                  f"joint rate reached its clamp of {MAX_JOINT_VELOCITY_RAD_S:g} "
+                                  f"rad/s (dt = {self.settings.time_step_s:g} s is too long "
+                                  "for this club's stiffest mode)")
 
     def settle(self, tolerance_rad: float = 1e-12, max_time_s: float = 30.0) -> None:
         """Static equilibrium of a clamped club: iterate K q = J(q)ᵀ [F; τ] with PyBullet's
         own Jacobians at the tip point until q stops changing."""
         if not self.rig.clamped:
-            raise ValueError("a static equilibrium needs a clamped rig")
+            raise ModelError("a static equilibrium needs a clamped rig")
         force, torque = self._loads[0, :3], self._loads[0, 3:]
         tolerance_rad = min(tolerance_rad, 1e-13)  # iterations are cheap; converge fully
         # The head link's frame origin is the tip point; calculateJacobian's localPosition is
@@ -338,7 +347,8 @@ class PybulletBackend:
         integrator="semi-implicit Euler (stepSimulation, no sub-steps)", time_step_s=2e-6,
         stiffness_treatment="explicit joint torques -k q each step (TORQUE_CONTROL)",
         damping_treatment="explicit joint torques -c qdot (c = alpha k); link and joint "
-                          "damping 0; joint-velocity clamp raised to 1e4 rad/s")
+                          "damping 0; joint-velocity clamp raised to 1e4 rad/s",
+        numerical_damping=NO_NUMERICAL_DAMPING)
     #: The driven rig's step: a free grip makes the stiffest damped mode stiffer (see the
     #: module docstring), and 2e-6 s is unstable there.
     driven_settings = replace(default_settings, time_step_s=DRIVEN_TIME_STEP_S)
@@ -348,9 +358,7 @@ class PybulletBackend:
 
     def build(self, model: ClubModel, rig: Rig,
               settings: NumericalSettings | None = None) -> PybulletPlant:
-        if settings is None:
-            settings = self.default_settings if rig.clamped else self.driven_settings
-        return PybulletPlant(model, rig, settings)
+        return PybulletPlant(model, rig, settings or declared_settings(self, rig))
 
 
 BACKEND = PybulletBackend()

@@ -22,34 +22,40 @@ import time
 
 import numpy as np
 
-from backends.base import available_backends, get_backend
+from backends.base import available_backends, declared_settings, get_backend
 from conformance import runner
-from conformance.runner import _rig
+from conformance.runner import _rig, scenario_settings
 from conformance.scenario import default_scenarios
 from interchange.cli import main as cli_main
 from interchange.club_model import build_club_model
 
 
 def bare_stepping_s(scenario, backend_name: str) -> float:
+    """The engine work of one run as the runner does it (statics at the declared step, dynamics
+    at the scenario's), without readings; plant construction is not timed."""
     backend = get_backend(backend_name)
     rig = _rig(scenario)
-    plant = backend.build(build_club_model(scenario.document, segments=scenario.segments,
-                                           root_m=rig.root_m), rig)
+    model = build_club_model(scenario.document, segments=scenario.segments, root_m=rig.root_m)
+    declared = declared_settings(backend, rig)
+    settings = scenario_settings(scenario, declared)
+    plant = backend.build(model, rig, declared)
+    run_plant = plant if settings == declared else backend.build(model, rig, settings)
     start = time.perf_counter()
     if scenario.procedure in ("static", "free_vibration"):
         plant.reset()
         plant.set_tip_load(scenario.tip_force_n, scenario.tip_torque_nm)
         plant.settle()
     if scenario.procedure == "free_vibration":
-        plant.set_tip_load(np.zeros(3), np.zeros(3))
-        origin = plant.time_s
-        for t in origin + scenario.sample_times_s():
-            plant.advance_to(float(t))
-    if scenario.procedure == "driven":
-        plant.reset()
+        angles = plant.joint_angles_rad()
+        run_plant.reset()
+        run_plant.set_joint_state(angles, np.zeros_like(angles))
         for t in scenario.sample_times_s():
-            plant.set_grip_load(np.zeros(3), scenario.grip_torque_rate_nm_s * plant.time_s)
-            plant.advance_to(float(t))
+            run_plant.advance_to(float(t))
+    if scenario.procedure == "driven":
+        run_plant.reset()
+        for t in scenario.sample_times_s():
+            run_plant.set_grip_load(np.zeros(3), scenario.grip_torque_rate_nm_s * run_plant.time_s)
+            run_plant.advance_to(float(t))
     return time.perf_counter() - start
 
 

@@ -33,11 +33,12 @@ import numpy as np
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
-from conformance.runner import RunOutput, Verdict
+from conformance.runner import RunOutput, Unavailable, Verdict
 from conformance.scenario import Scenario
 from conformance.trajectory import trajectory_json
 from interchange import canonical_json, wire
 from interchange._version import __version__
+from interchange.atomic_io import give_target_mode
 from interchange.errors import InterchangeError
 from interchange.spatial import matrices_to_quats
 from interchange.validation import schema_for
@@ -128,20 +129,31 @@ class ArchiveWriter:
         digests["budgets"] = hashlib.sha256(Path(budgets_path).read_bytes()).hexdigest()
         self._writer.add_metadata("inputs", dict(sorted(digests.items())))
 
-    def add_engine(self, name: str, version: str, settings: dict[str, Any]) -> None:
-        self._writer.add_metadata(f"engine/{name}", {"version": version,
-                                                     "settings": canonical_json.dumps(settings)})
+    def add_engine(self, name: str, version: str, settings: dict[str, Any],
+                   planted_defect: str | None = None) -> None:
+        """An engine's version and declared settings (and the defect planted in it, if any:
+        an archive of a mutation run must not pass for a clean one)."""
+        meta = {"version": version, "settings": canonical_json.dumps(settings)}
+        if planted_defect is not None:
+            meta["planted_defect"] = planted_defect
+        self._writer.add_metadata(f"engine/{name}", meta)
 
     def add_output(self, scenario: Scenario, out: RunOutput, compatible_with: list[str]) -> None:
         base = f"/conformance/{scenario.name}/{out.backend}"
         meta = {"scenario": scenario.name, "backend": out.backend}
-        # Scalars and static 3-vectors; time series go into the trajectory and tf topics.
+        # Scalars and static 3-vectors (and why a quantity could not be measured); time series
+        # go into the trajectory and tf topics.
         per_sample = out.recording is not None
-        scalars = {q: _vector(v) for q, v in out.values.items()
-                   if np.ndim(v) == 0 or (np.ndim(v) == 1 and not per_sample)}
-        self._message(f"{base}/result", "result", 0.0, {
-            "scenario": scenario.name, "backend": out.backend, "backend_version": out.version,
-            "settings": out.settings.to_json(), "values": scalars}, **meta)
+        scalars = {q: {"unavailable": v.reason} if isinstance(v, Unavailable) else _vector(v)
+                   for q, v in out.values.items()
+                   if isinstance(v, Unavailable) or np.ndim(v) == 0
+                   or (np.ndim(v) == 1 and not per_sample)}
+        result = {"scenario": scenario.name, "backend": out.backend,
+                  "backend_version": out.version, "settings": out.settings.to_json(),
+                  "values": scalars}
+        if out.defect is not None:
+            result["planted_defect"] = out.defect
+        self._message(f"{base}/result", "result", 0.0, result, **meta)
         rec = out.recording
         if rec is not None:
             doc = trajectory_json(rec, out.backend, out.version, out.settings.integrator,
@@ -185,48 +197,62 @@ class ArchiveWriter:
         self._file.flush()
         os.fsync(self._file.fileno())
         self._file.close()
+        give_target_mode(self._tmp, self.path)
         os.replace(self._tmp, self.path)
         return self.path
 
 
-def _reader(path: str | Path):
+def _read(path: str | Path, consume):
+    """``consume(reader)`` on the archive at ``path``; a missing, unreadable, truncated or
+    corrupt file (the mcap reader raises many types: ``InvalidMagic``, ``EndOfFile``,
+    ``RecordLengthLimitExceeded``, …) becomes one :class:`InterchangeError` naming the file."""
     path = Path(path)
     if not path.is_file():
         raise InterchangeError(f"{path}: no such archive")
-    return path.open("rb")
+    try:
+        with path.open("rb") as stream:
+            return consume(make_reader(stream))
+    except InterchangeError:
+        raise
+    except Exception as exc:
+        raise InterchangeError(f"{path}: not a readable MCAP archive ({type(exc).__name__}: "
+                               f"{exc})") from None
 
 
-def archive_info(path: str | Path) -> dict[str, Any]:
-    """Summary of an archive: status, metadata, topics with message counts, attachments."""
-    with _reader(path) as stream:
-        try:
-            reader = make_reader(stream)
-            header = reader.get_header()
-            metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
-            attachments = [a.name for a in reader.iter_attachments()]
-            counts: dict[str, dict[str, Any]] = {}
-            for schema, channel, _message in reader.iter_messages():
-                row = counts.setdefault(channel.topic, {"schema": schema.name if schema else None,
-                                                        "messages": 0})
-                row["messages"] += 1
-        except Exception as exc:  # the mcap reader raises many types for a damaged file
-            raise InterchangeError(f"{path}: not a readable MCAP archive: {exc}") from None
+def _summary(reader) -> dict[str, Any]:
+    header = reader.get_header()
+    metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+    attachments = [a.name for a in reader.iter_attachments()]
+    counts: dict[str, dict[str, Any]] = {}
+    for schema, channel, _message in reader.iter_messages():
+        row = counts.setdefault(channel.topic, {"schema": schema.name if schema else None,
+                                                "messages": 0})
+        row["messages"] += 1
     status = metadata.get("status", {})
-    return {"file": str(path), "library": header.library, "profile": header.profile,
+    return {"library": header.library, "profile": header.profile,
             "complete": status.get("complete") == "true",
             "finished": json.loads(status.get("finished", "[]")),
             "reason": status.get("reason", ""), "metadata": metadata,
             "topics": dict(sorted(counts.items())), "attachments": attachments}
 
 
+def archive_info(path: str | Path) -> dict[str, Any]:
+    """Summary of an archive: status, metadata, topics with message counts, attachments."""
+    return {"file": str(path), **_read(path, _summary)}
+
+
 def export_trajectory(path: str | Path, scenario: str, backend: str) -> bytes:
     """The archived trajectory of (scenario, backend) as canonical delivery-trajectory bytes."""
     topic = f"/conformance/{scenario}/{backend}/trajectory"
-    with _reader(path) as stream:
-        reader = make_reader(stream)
+
+    def first(reader) -> Any:
         for _schema, _channel, message in reader.iter_messages(topics=[topic]):
-            data = json.loads(message.data.decode("utf-8"))
-            return wire.dump_bytes(wire.from_json(data, f"{path}:{topic}"))
+            return json.loads(message.data.decode("utf-8"))
+        return None
+
+    data = _read(path, first)
+    if data is not None:
+        return wire.dump_bytes(wire.from_json(data, f"{path}:{topic}"))
     available = sorted(t for t in archive_info(path)["topics"] if t.endswith("/trajectory"))
     raise InterchangeError(f"{path}: no trajectory for scenario {scenario!r} on backend "
                            f"{backend!r}; archived: "

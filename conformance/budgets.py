@@ -1,40 +1,78 @@
 """Tolerance budgets: a versioned, schema-checked TOML file of (scenario, quantity, backend,
-against) → (abs, rel, reason). The bundled file is ``conformance/budgets.toml``.
+versus, against) → a relative *or* an absolute tolerance, the error measured when it was set,
+and the reason. The bundled file is ``conformance/budgets.toml``.
 
-An error e against a reference of magnitude s passes when e ≤ abs + rel · s. The most specific
-entry applies: an exact scenario beats '*', then the number of backends named (a pairwise entry
-may name both engines of the pair, ``backend`` and ``versus``), then an exact quantity; a comparison
-with no matching entry fails, with "no budget" as the reason, so nothing passes by omission.
+An error e against a reference of magnitude s passes when e ≤ rel · s (a relative entry) or
+e ≤ abs (an absolute entry, in the quantity's SI unit). The most specific entry applies: an
+exact scenario beats '*', then the number of backends named (a pairwise entry may name both
+engines of the pair, ``backend`` and ``versus``), then an exact quantity; a comparison with no
+matching entry fails, with "no budget" as the reason, so nothing passes by omission.
+
+Budgets that can fail (checked when the file is loaded, with the entry's JSON pointer):
+
+* every entry records ``measured``, the worst error of the comparisons it covers when it was
+  set, in its own terms (error/scale for a relative entry, the error for an absolute one), and
+  the budget lies between ``measured`` and ``max_factor`` × ``measured`` (``max_factor`` ≤ 10,
+  stated in the file): a budget is sized from a measurement, not from a wish;
+* a relative budget is < 1, so a signal stuck at zero (error = scale) always fails it;
+* an absolute budget names one quantity: ``quantity = "*"`` spans quantities of different
+  units, which one absolute number cannot bound.
+
+:func:`budget_usage` reports, after a run, the worst error each entry actually judged, so that a
+stale ``measured`` or an entry nothing exercises is visible (``interchange conform
+--budget-report``; ``tests/test_conform_all.py`` asserts it for the bundled file).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from interchange.errors import DocumentError, Violation
 from interchange.jsonio import read_toml_file
 from interchange.validation import schema_violations
 
-__all__ = ["Budget", "Budgets", "load_budgets", "default_budgets_path", "BUDGETS_VERSION"]
+if TYPE_CHECKING:
+    from conformance.runner import Verdict
+
+__all__ = ["Budget", "BudgetEntry", "Budgets", "EntryUse", "load_budgets",
+           "default_budgets_path", "budget_usage", "BUDGETS_VERSION"]
 
 BUDGETS_VERSION = "interchange/conformance-budgets/v1"
 
 
 @dataclass(frozen=True)
 class Budget:
-    abs: float
-    rel: float
+    """A relative (``kind == "rel"``) or absolute (``"abs"``) tolerance and its evidence."""
+
+    kind: str
+    value: float
+    measured: float
     reason: str
     pointer: str
 
     def limit(self, scale: float) -> float:
-        return self.abs + self.rel * scale
+        return self.value if self.kind == "abs" else self.value * scale
+
+    @property
+    def rel(self) -> float:
+        return self.value if self.kind == "rel" else 0.0
+
+    @property
+    def abs(self) -> float:
+        return self.value if self.kind == "abs" else 0.0
+
+    @property
+    def factor(self) -> float:
+        """Budget over measured error: how much room the entry leaves."""
+        return self.value / self.measured
 
 
 @dataclass(frozen=True)
-class _Entry:
+class BudgetEntry:
     scenario: str
     quantity: str
     backend: str
@@ -42,17 +80,21 @@ class _Entry:
     versus: str
     budget: Budget
 
+    def describe(self) -> str:
+        pair = self.backend if self.versus == "*" else f"{self.backend}~{self.versus}"
+        return f"{self.scenario}/{self.quantity}/{pair}/{self.against}"
+
 
 class Budgets:
     """Lookup of the budget that applies to one comparison."""
 
-    def __init__(self, entries: list[_Entry], source: str) -> None:
-        self._entries, self.source = entries, source
+    def __init__(self, entries: list[BudgetEntry], source: str, max_factor: float) -> None:
+        self.entries, self.source, self.max_factor = entries, source, max_factor
 
     def find(self, scenario: str, quantity: str, backends: tuple[str, ...],
              against: str) -> Budget | None:
         best, best_rank = None, -1
-        for e in self._entries:
+        for e in self.entries:
             if e.against != against:
                 continue
             if e.scenario not in ("*", scenario) or e.quantity not in ("*", quantity):
@@ -70,28 +112,97 @@ def default_budgets_path() -> Path:
     return Path(str(resources.files("conformance").joinpath("budgets.toml")))
 
 
+def _entry_problems(i: int, item: dict[str, Any], max_factor: float) -> list[Violation]:
+    at = f"/budget/{i}"
+    problems = []
+    versus = item.get("versus", "*")
+    if versus != "*" and (item["against"] != "backend" or item.get("backend", "*") in ("*", versus)):
+        problems.append(Violation(f"{at}/versus", "'versus' names the second engine of a pair: "
+                                  "it needs against = \"backend\" and a different, named backend",
+                                  versus))
+    if ("rel" in item) == ("abs" in item):
+        return problems + [Violation(at, "give exactly one of rel (a relative budget) and abs "
+                                     "(an absolute one, in the quantity's unit)",
+                                     sorted(k for k in ("rel", "abs") if k in item))]
+    kind = "rel" if "rel" in item else "abs"
+    value, measured = float(item[kind]), float(item["measured"])
+    if kind == "abs" and item["quantity"] == "*":
+        problems.append(Violation(f"{at}/abs", "an absolute budget needs one quantity (its "
+                                  "unit); quantity = \"*\" spans quantities of different units",
+                                  value))
+    if measured > value:
+        problems.append(Violation(f"{at}/measured", f"exceeds the budget's {kind} = {value:g}: "
+                                  "the entry fails its own measurement", measured))
+    elif value > max_factor * measured:
+        problems.append(Violation(f"{at}/{kind}", f"is {value / measured:.3g} × the measured "
+                                  f"error {measured:g}; at most max_factor = {max_factor:g} ×",
+                                  value))
+    return problems
+
+
 def load_budgets(path: str | Path | None = None) -> Budgets:
     path = Path(path) if path is not None else default_budgets_path()
     data = read_toml_file(path, "budgets")
     problems = schema_violations(data, BUDGETS_VERSION)
     if problems:
         raise DocumentError(str(path), problems)
+    max_factor = float(data["max_factor"])
     entries = []
     seen: dict[tuple, int] = {}
     for i, item in enumerate(data["budget"]):
+        problems.extend(_entry_problems(i, item, max_factor))
         versus = item.get("versus", "*")
-        if versus != "*" and (item["against"] != "backend"
-                              or item.get("backend", "*") in ("*", versus)):
-            raise DocumentError(str(path), [Violation(
-                f"/budget/{i}/versus", "'versus' names the second engine of a pair: it needs "
-                "against = \"backend\" and a different, named backend", versus)])
         key = (item["scenario"], item["quantity"], item.get("backend", "*"), item["against"],
                versus)
         if key in seen:
-            raise DocumentError(str(path), [Violation(
-                f"/budget/{i}", f"duplicates /budget/{seen[key]} (same scenario, quantity, "
-                                "backend, against, versus)", list(key))])
+            problems.append(Violation(f"/budget/{i}", f"duplicates /budget/{seen[key]} (same "
+                                      "scenario, quantity, backend, against, versus)", list(key)))
         seen[key] = i
-        entries.append(_Entry(*key, Budget(float(item["abs"]), float(item["rel"]),
-                                           item["reason"], f"/budget/{i}")))
-    return Budgets(entries, str(path))
+        kind = "rel" if "rel" in item else "abs"
+        if kind not in item:
+            continue  # neither: reported above
+        entries.append(BudgetEntry(*key, Budget(kind, float(item[kind]), float(item["measured"]),
+                                                item["reason"], f"/budget/{i}")))
+    if problems:
+        raise DocumentError(str(path), problems)
+    return Budgets(entries, str(path), max_factor)
+
+
+@dataclass(frozen=True)
+class EntryUse:
+    """What one budget entry judged in a run: how many comparisons, and the worst error in
+    the entry's own terms (error/scale for a relative entry, the error for an absolute one)."""
+
+    entry: BudgetEntry
+    comparisons: int
+    worst: float | None
+    worst_comparison: str | None
+
+    @property
+    def factor(self) -> float | None:
+        """Budget over the worst error judged (None when unused; inf when nothing was off)."""
+        if self.worst is None:
+            return None
+        return math.inf if self.worst == 0.0 else self.entry.budget.value / self.worst
+
+
+def budget_usage(budgets: Budgets, verdicts: list["Verdict"]) -> list[EntryUse]:
+    """Every entry of ``budgets``, in file order, with what it judged among ``verdicts``."""
+    by_pointer: dict[str, list["Verdict"]] = {}
+    for v in verdicts:
+        if v.budget_entry is not None and v.error is not None:
+            by_pointer.setdefault(v.budget_entry, []).append(v)
+    uses = []
+    for e in budgets.entries:
+        judged = by_pointer.get(e.budget.pointer, [])
+        worst, label = None, None
+        for v in judged:
+            if e.budget.kind == "abs":
+                x = v.error
+            else:
+                x = v.error / v.scale if v.scale else (0.0 if v.error == 0.0 else math.inf)
+            if worst is None or x > worst:
+                worst = x
+                label = f"{v.scenario}/{v.quantity}: {v.backend} vs {v.reference}"
+        uses.append(EntryUse(e, len(judged), worst, label))
+    return uses

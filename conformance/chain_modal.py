@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from conformance.oracles import ModalAnswer
+from interchange.errors import ModelError
 
 __all__ = ["chain_modes"]
 
@@ -25,7 +26,7 @@ def chain_modes(mass: np.ndarray, stiffness: np.ndarray, source: str,
     # (lowest) modes at the top of its spectrum, where a symmetric solver is most accurate.
     k = np.diag(stiffness)
     if (k <= 0).any() or np.abs(stiffness - np.diag(k)).max() > 0:
-        raise ValueError("chain_modes needs a diagonal, positive spring stiffness")
+        raise ModelError("chain_modes needs a diagonal, positive spring stiffness")
     scale = 1.0 / np.sqrt(k)
     b = scale[:, None] * mass * scale[None, :]
     mu, vectors = np.linalg.eigh(0.5 * (b + b.T))

@@ -6,12 +6,15 @@ Kinds:
 * ``vector`` — error ‖a − b‖ (Euclidean), scale ‖b‖;
 * ``series`` — a scalar per sample: error max_t |a − b| (RMS reported too), scale max_t |b|;
 * ``vector_series`` — a 3-vector per sample: error max_t ‖a − b‖, scale max_t ‖b‖;
-* ``rotation_series`` — a rotation per sample: error max_t of the angle of R_a R_bᵀ (rad), no
-  relative part (scale 0).
+* ``rotation_series`` — a rotation per sample (relative to the rest orientation): error max_t
+  of the angle of R_a R_bᵀ (rad), scale max_t of the angle of R_b (how far the reference turns).
 
-Trajectory quantities are of the head: CG position, head-frame orientation, ω, CG velocity and
-face-centre velocity, in the rig's world frame; lead/lag, droop (m) and twist (rad) of the shaft
-tip relative to the butt section; momenta of the whole club.
+Trajectory quantities are of the head, in the rig's world frame: the CG's displacement from its
+rest position and the head frame's rotation from its rest orientation (so that a relative budget
+scales with how far the head moves, not with its distance from the origin), ω, CG velocity and
+face-centre velocity; lead/lag, droop (m) and twist (rad) of the shaft tip relative to the butt
+section; momenta of the whole club. The rest pose is the undeformed club's (joint angles 0, the
+grip at the rig's origin), computed from the scenario's club model, not read from the engine.
 """
 
 from __future__ import annotations
@@ -19,6 +22,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from interchange.errors import AnalysisError
 
 __all__ = ["Quantity", "QUANTITIES", "error_and_scale"]
 
@@ -42,9 +47,13 @@ QUANTITIES: dict[str, Quantity] = {q.name: q for q in (
     Quantity("ring_bending_x", "scalar", "Hz", "ring-down frequency of lead/lag (zero crossings)"),
     Quantity("ring_torsion", "scalar", "Hz", "ring-down frequency of twist (zero crossings)"),
     Quantity("ring_torsion_damping", "scalar", "1",
-             "damping ratio of the twist ring-down (peak envelope)"),
-    Quantity("position", "vector_series", "m", "head CG position in the world"),
-    Quantity("orientation", "rotation_series", "rad", "head frame orientation in the world"),
+             "damping ratio of the twist ring-down (least-squares fit of one damped mode), "
+             "less the numerical damping the backend's declared step adds (ω·dt/2 for a "
+             "first-order implicit step): the model's damping as the engine realises it"),
+    Quantity("cg_displacement", "vector_series", "m",
+             "head CG displacement from its rest position, world axes"),
+    Quantity("head_rotation", "rotation_series", "rad",
+             "head frame rotation from its rest orientation, world axes"),
     Quantity("omega", "vector_series", "rad/s", "head angular velocity, world axes"),
     Quantity("velocity_cg", "vector_series", "m/s", "head CG velocity, world axes"),
     Quantity("velocity_face_centre", "vector_series", "m/s", "face-centre velocity, world axes"),
@@ -71,7 +80,7 @@ def error_and_scale(kind: str, value, reference) -> tuple[float, float, float]:
     """(max-abs error, RMS error, reference scale) of ``value`` against ``reference``."""
     a, b = np.asarray(value, float), np.asarray(reference, float)
     if a.shape != b.shape:
-        raise ValueError(f"shapes differ: {a.shape} vs {b.shape}")
+        raise AnalysisError(f"shapes differ: {a.shape} vs {b.shape}")
     if kind == "scalar":
         e = abs(float(a - b))
         return e, e, abs(float(b))
@@ -87,5 +96,6 @@ def error_and_scale(kind: str, value, reference) -> tuple[float, float, float]:
                 float(np.linalg.norm(b, axis=1).max()))
     if kind == "rotation_series":
         d = _rotation_angles(a, b)
-        return float(d.max()), float(np.sqrt(np.mean(d * d))), 0.0
-    raise ValueError(f"unknown quantity kind {kind!r}")
+        reach = _rotation_angles(b, np.broadcast_to(np.eye(3), b.shape))
+        return float(d.max()), float(np.sqrt(np.mean(d * d))), float(reach.max())
+    raise AnalysisError(f"unknown quantity kind {kind!r}")

@@ -3,31 +3,47 @@
 For each scenario: build the club for each backend, run the scenario's procedure, collect the
 compared quantities; compute the oracle's values; then compare each backend with the oracle and
 each pair of backends with each other (the later backend against the earlier), quantity by
-quantity, within the budgets. The time spent inside the engines (stepping and settling) is
-measured separately so that the runner's own overhead can be reported.
+quantity, within the budgets. :func:`run_suite` does this for many scenarios and backends and
+turns every failure — a blow-up, an engine error, a quantity that cannot be measured, a bug —
+into a failed verdict that carries its message; nothing but an interrupt escapes it. The time
+spent inside the engines (stepping and settling) is measured separately so that the runner's own
+overhead can be reported.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field
 from itertools import combinations
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
-from backends.base import NumericalSettings, Plant, get_backend
+from backends.base import (NumericalSettings, Plant, declared_settings, get_backend,
+                           head_pose_from_tip)
 from conformance import oracles
 from conformance.budgets import Budgets
-from conformance.procedures import (decay_damping_ratio, modal_response, static_response,
-                                    zero_crossing_frequency_hz)
+from conformance.defects import Defect
+from conformance.procedures import (decay_damping_ratio, drive, modal_response, release,
+                                    static_response, zero_crossing_frequency_hz)
 from conformance.quantities import QUANTITIES, error_and_scale
 from conformance.scenario import Scenario
-from conformance.trajectory import Recording, record, resample
-from interchange.club_model import DEFAULT_DAMPING_ALPHA_S, build_club_model
-from interchange.rigs import CantileverRig, DrivenRig, FreeVibrationRig
+from conformance.trajectory import Recording, resample
+from interchange.club_model import DEFAULT_DAMPING_ALPHA_S, ClubModel, build_club_model
+from interchange.errors import InterchangeError
+from interchange.rigs import CantileverRig, DrivenRig, FreeVibrationRig, Rig
+from interchange.spatial import RigidTransform
 
-__all__ = ["RunOutput", "Verdict", "run_one", "oracle_values", "compare"]
+__all__ = ["RunOutput", "Verdict", "Unavailable", "SuiteRun", "run_one", "run_suite",
+           "oracle_values", "compare", "scenario_settings", "rest_head_pose",
+           "planned_comparisons", "ORACLE_QUANTITIES", "describe_failure"]
+
+
+@dataclass(frozen=True)
+class Unavailable:
+    """A quantity a run could not produce, and why (becomes a failed verdict)."""
+
+    reason: str
 
 
 @dataclass(frozen=True, eq=False)
@@ -38,8 +54,10 @@ class RunOutput:
     settings: NumericalSettings
     values: dict[str, Any]
     recording: Recording | None
+    rest_pose: RigidTransform
     engine_time_s: float
     wall_time_s: float
+    defect: str | None = None
 
 
 @dataclass(frozen=True)
@@ -55,6 +73,8 @@ class Verdict:
     budget: float | None
     passed: bool
     reason: str
+    #: JSON pointer of the budget entry that judged it (None: no entry, or the run failed).
+    budget_entry: str | None = None
 
     @staticmethod
     def failed_run(scenario: str, backend: str, reason: str) -> "Verdict":
@@ -71,16 +91,25 @@ class Verdict:
         return {"scenario": self.scenario, "backend": self.backend, "reference": self.reference,
                 "quantity": self.quantity, "unit": self.unit, "error": self.error,
                 "rms": self.rms, "scale": self.scale, "budget": self.budget,
-                "margin": self.margin, "pass": self.passed, "reason": self.reason}
+                "margin": self.margin, "pass": self.passed, "reason": self.reason,
+                "budget_entry": self.budget_entry}
+
+
+def describe_failure(exc: BaseException) -> str:
+    """A failure's message for a verdict: the project's own errors as they are, anything else
+    with its type (it is a bug in interchange or an engine, and says so)."""
+    if isinstance(exc, InterchangeError):
+        return str(exc)
+    return f"unexpected {type(exc).__name__}: {exc} (a bug in interchange or the engine)"
 
 
 class _Timed:
-    """Forwards to a plant, adding the wall time of its stepping calls to ``engine_s``."""
+    """Forwards to a plant, adding the wall time of its stepping calls to ``clock[0]``."""
 
     _STEPPING = frozenset({"advance_to", "settle"})
 
-    def __init__(self, plant: Plant) -> None:
-        self._plant, self.engine_s = plant, 0.0
+    def __init__(self, plant: Plant, clock: list[float]) -> None:
+        self._plant, self._clock = plant, clock
 
     def __getattr__(self, name: str):
         attr = getattr(self._plant, name)
@@ -92,11 +121,11 @@ class _Timed:
             try:
                 return attr(*args, **kwargs)
             finally:
-                self.engine_s += time.perf_counter() - start
+                self._clock[0] += time.perf_counter() - start
         return timed
 
 
-def _rig(scenario: Scenario):
+def _rig(scenario: Scenario) -> Rig:
     if scenario.rig == "cantilever":
         return CantileverRig(scenario.clamp_m)
     if scenario.rig == "free_vibration":
@@ -104,77 +133,135 @@ def _rig(scenario: Scenario):
     return DrivenRig(scenario.document.grip.length_m)
 
 
-def _from_recording(rec: Recording, quantities: tuple[str, ...]) -> dict[str, Any]:
+def scenario_settings(scenario: Scenario, declared: NumericalSettings) -> NumericalSettings:
+    """The settings a backend runs ``scenario``'s dynamics with: its declared ones, except that
+    a fixed-step backend whose step is longer than the scenario's ``fixed_step_s`` takes that."""
+    step = scenario.fixed_step_s
+    if step is None or declared.variable_step or declared.time_step_s <= step:
+        return declared
+    return declared.with_time_step(step)
+
+
+def rest_head_pose(model: ClubModel) -> RigidTransform:
+    """The head frame of the undeformed club (all spring angles 0, butt frame = world)."""
+    return head_pose_from_tip(model, RigidTransform(np.eye(3), np.array([0.0, 0.0,
+                                                                         model.length_m])))
+
+
+def _series(q: str, rec: Recording, rest: RigidTransform) -> Any:
+    if q == "cg_displacement":
+        return rec.position - rest.translation
+    if q == "head_rotation":
+        return np.einsum("nij,kj->nik", rec.rotation, rest.rotation)
+    return getattr(rec, q)
+
+
+def _ring_value(q: str, rec: Recording, settings: NumericalSettings) -> float:
+    if q == "ring_bending_x":
+        return zero_crossing_frequency_hz(rec.time_s, rec.lead_lag)
+    if q == "ring_torsion":
+        return zero_crossing_frequency_hz(rec.time_s, rec.twist)
+    # ring_torsion_damping: the model's damping as the engine realises it, i.e. the fitted ζ
+    # less the share the declared step adds (ω·dt/2 for a first-order implicit step), so that
+    # engines at different steps compare like with like and a missing damping model fails.
+    omega = 2.0 * np.pi * zero_crossing_frequency_hz(rec.time_s, rec.twist)
+    return decay_damping_ratio(rec.time_s, rec.twist) - settings.step_damping_ratio(omega)
+
+
+def _is_series(q: str) -> bool:
+    return QUANTITIES[q].kind.endswith("series")
+
+
+def _measured(compute: Callable[[], Any]) -> Any:
+    try:
+        value = compute()
+    except Exception as exc:  # a quantity that cannot be measured fails its own verdict
+        return Unavailable(describe_failure(exc))
+    return value
+
+
+def _from_recording(rec: Recording, quantities: tuple[str, ...], rest: RigidTransform,
+                    settings: NumericalSettings | None = None) -> dict[str, Any]:
+    """The scenario's quantities from a recording (only the time series without ``settings``,
+    which the ring-down measurements need)."""
     values: dict[str, Any] = {}
     for q in quantities:
-        if q == "orientation":
-            values[q] = rec.rotation
-        elif q == "ring_bending_x":
-            values[q] = zero_crossing_frequency_hz(rec.time_s, rec.lead_lag)
-        elif q == "ring_torsion":
-            values[q] = zero_crossing_frequency_hz(rec.time_s, rec.twist)
-        elif q == "ring_torsion_damping":
-            values[q] = decay_damping_ratio(rec.time_s, rec.twist)
-        else:
-            values[q] = getattr(rec, q)
+        if _is_series(q):
+            values[q] = _measured(lambda q=q: _series(q, rec, rest))
+        elif settings is not None:
+            values[q] = _measured(lambda q=q: _ring_value(q, rec, settings))
     return values
 
 
-def run_one(scenario: Scenario, backend_name: str, segment_poses: bool = True) -> RunOutput:
-    """Run one scenario on one backend (``segment_poses`` records every segment's pose too)."""
+def run_one(scenario: Scenario, backend_name: str, segment_poses: bool = True,
+            defect: Defect | None = None) -> RunOutput:
+    """Run one scenario on one backend (``segment_poses`` records every segment's pose too;
+    ``defect`` plants a deliberately broken model or plant, :mod:`conformance.defects`)."""
     start = time.perf_counter()
     backend = get_backend(backend_name)
     rig = _rig(scenario)
     model = build_club_model(scenario.document, segments=scenario.segments, root_m=rig.root_m)
-    plant = _Timed(backend.build(model, rig))
+    built = defect.model(model) if defect is not None else model
+    clock = [0.0]
+
+    def plant(settings: NumericalSettings) -> Plant:
+        p = backend.build(built, rig, settings)
+        return _Timed(defect.plant(p) if defect is not None else p, clock)
+
+    declared = declared_settings(backend, rig)
+    settings = scenario_settings(scenario, declared)
+    rest = rest_head_pose(model)
     recording = None
+    momentum = bool({"linear_momentum", "angular_momentum"} & set(scenario.quantities))
     if scenario.procedure == "static":
-        r = static_response(plant, scenario.tip_force_n, scenario.tip_torque_nm)
-        all_values = {"tip_displacement": r.tip_displacement_m, "tip_rotation": r.tip_rotation_rad,
-                      "lead_lag": r.deflection.lead_lag_m, "droop": r.deflection.droop_m,
-                      "twist": r.deflection.twist_rad}
-        values = {q: all_values[q] for q in scenario.quantities}
+        r = static_response(plant(declared), scenario.tip_force_n, scenario.tip_torque_nm)
+        values = {"tip_displacement": r.tip_displacement_m, "tip_rotation": r.tip_rotation_rad,
+                  "lead_lag": r.deflection.lead_lag_m, "droop": r.deflection.droop_m,
+                  "twist": r.deflection.twist_rad}
     elif scenario.procedure == "modal":
-        m = modal_response(plant, backend_name)
-        all_values = {"bending_x_1": m.bending_x_hz[0], "bending_x_2": m.bending_x_hz[1],
-                      "bending_y_1": m.bending_y_hz[0], "bending_y_2": m.bending_y_hz[1],
-                      "torsion_1": m.torsion_hz[0]}
-        values = {q: all_values[q] for q in scenario.quantities}
+        m = modal_response(plant(declared), backend_name)
+        values = {"bending_x_1": m.bending_x_hz[0], "bending_x_2": m.bending_x_hz[1],
+                  "bending_y_1": m.bending_y_hz[0], "bending_y_2": m.bending_y_hz[1],
+                  "torsion_1": m.torsion_hz[0]}
     elif scenario.procedure == "free_vibration":
-        static_response(plant, scenario.tip_force_n, scenario.tip_torque_nm)
-        plant.set_tip_load(np.zeros(3), np.zeros(3))
-        origin = plant.time_s
-        recording = record(plant, origin + scenario.sample_times_s(), segments=segment_poses,
-                           momentum=_wants_momentum(scenario))
-        recording = _shift(recording, origin)
-        values = _from_recording(recording, scenario.quantities)
+        # The static shape is found at the declared step (it does not depend on the step) and
+        # released on a plant at the scenario's step when that differs.
+        settle_plant = plant(declared)
+        shape = static_response(settle_plant, scenario.tip_force_n,
+                                scenario.tip_torque_nm).joint_angles_rad
+        run_plant = settle_plant if settings == declared else plant(settings)
+        recording = release(run_plant, shape, scenario.sample_times_s(),
+                            segments=segment_poses, momentum=momentum)
+        values = _from_recording(recording, scenario.quantities, rest, settings)
     else:  # driven: grip torque τ = rate · t, held over each sample interval
-        plant.reset()
         rate = scenario.grip_torque_rate_nm_s
-
-        def hold(p):
-            p.set_grip_load(np.zeros(3), rate * p.time_s)
-        recording = record(plant, scenario.sample_times_s(), before_step=hold,
-                           segments=segment_poses, momentum=_wants_momentum(scenario))
-        values = _from_recording(recording, scenario.quantities)
-    return RunOutput(scenario.name, backend.name, backend.version(), plant.settings, values,
-                     recording, plant.engine_s, time.perf_counter() - start)
-
-
-def _wants_momentum(scenario: Scenario) -> bool:
-    return bool({"linear_momentum", "angular_momentum"} & set(scenario.quantities))
+        recording = drive(plant(settings), lambda t: (np.zeros(3), rate * t),
+                          scenario.sample_times_s(), segments=segment_poses, momentum=momentum)
+        values = _from_recording(recording, scenario.quantities, rest, settings)
+    values = {q: values[q] for q in scenario.quantities}
+    return RunOutput(scenario.name, backend.name, backend.version(), settings, values,
+                     recording, rest, clock[0], time.perf_counter() - start,
+                     defect.name if defect is not None else None)
 
 
-def _shift(rec: Recording, origin: float) -> Recording:
-    return replace(rec, time_s=rec.time_s - origin)
-
+#: The quantities each oracle answers (what :func:`oracle_values` returns; tested).
+ORACLE_QUANTITIES: dict[str, frozenset[str]] = {
+    "fe_static": frozenset({"tip_displacement", "tip_rotation", "lead_lag", "droop", "twist"}),
+    "fe_modal": frozenset({"bending_x_1", "bending_x_2", "bending_y_1", "bending_y_2",
+                           "torsion_1", "ring_bending_x", "ring_torsion",
+                           "ring_torsion_damping"}),
+    "momentum": frozenset({"linear_momentum", "angular_momentum"}),
+    "none": frozenset(),
+}
 
 _ORACLE_CACHE: dict[tuple, tuple[str, dict[str, Any]] | None] = {}
 
 
 def oracle_values(scenario: Scenario) -> tuple[str, dict[str, Any]] | None:
     """(reference name, quantity → value) of the scenario's oracle, or None (memoised: the FE
-    solution of one document and clamp serves every scenario that uses it)."""
+    solution of one document and clamp serves every scenario that uses it). The damping
+    ratio is the model's, α ω / 2, which each run's measurement is reduced to (the fitted ζ
+    less its declared step's ω·dt/2)."""
     key = (scenario.document_bytes, scenario.oracle, scenario.clamp_m,
            tuple(scenario.tip_force_n), tuple(scenario.tip_torque_nm),
            tuple(scenario.grip_torque_rate_nm_s), scenario.duration_s,
@@ -214,20 +301,34 @@ def _oracle_values(scenario: Scenario) -> tuple[str, dict[str, Any]] | None:
 def _judge(scenario: Scenario, backend: str, reference: str, quantity: str, value, ref_value,
            budgets: Budgets, backends: tuple[str, ...], against: str) -> Verdict:
     q = QUANTITIES[quantity]
-    error, rms, scale = error_and_scale(q.kind, value, ref_value)
+    failed = [(who, v.reason) for who, v in ((backend, value), (reference, ref_value))
+              if isinstance(v, Unavailable)]
+    if failed:
+        reason = "; ".join(f"{who} could not produce it: {why}" for who, why in failed)
+        return Verdict(scenario.name, backend, reference, quantity, q.unit, None, None, None,
+                       None, False, reason)
+    try:
+        error, rms, scale = error_and_scale(q.kind, value, ref_value)
+    except Exception as exc:
+        return Verdict(scenario.name, backend, reference, quantity, q.unit, None, None, None,
+                       None, False, describe_failure(exc))
     budget = budgets.find(scenario.name, quantity, backends, against)
     if budget is None:
         return Verdict(scenario.name, backend, reference, quantity, q.unit, error, rms, scale,
                        None, False, f"no budget in {budgets.source} for this comparison")
     limit = budget.limit(scale)
     return Verdict(scenario.name, backend, reference, quantity, q.unit, error, rms, scale, limit,
-                   bool(error <= limit), budget.reason)
+                   bool(error <= limit), budget.reason, budget.pointer)
 
 
 def compare(scenario: Scenario, outputs: list[RunOutput], budgets: Budgets) -> list[Verdict]:
     """Verdicts against the oracle (where it has the quantity) and between backend pairs."""
     verdicts: list[Verdict] = []
-    oracle = oracle_values(scenario)
+    try:
+        oracle = oracle_values(scenario)
+    except Exception as exc:  # an oracle that fails fails every comparison against it
+        oracle = ("oracle:" + scenario.oracle, {q: Unavailable(describe_failure(exc))
+                                                for q in scenario.quantities})
     for out in outputs:
         if oracle is None:
             break
@@ -237,13 +338,74 @@ def compare(scenario: Scenario, outputs: list[RunOutput], budgets: Budgets) -> l
                 verdicts.append(_judge(scenario, out.backend, reference, q, out.values[q],
                                        values[q], budgets, (out.backend,), "oracle"))
     for first, second in combinations(outputs, 2):
-        values = second.values
+        values = dict(second.values)
         if first.recording is not None and second.recording is not None:
-            # Put the second backend on the first's grid (identity when the grids agree).
-            values = _from_recording(resample(second.recording, first.recording.time_s),
-                                     scenario.quantities)
+            # Put the second backend's series on the first's grid (identity when they agree).
+            resampled = _measured(lambda: _from_recording(
+                resample(second.recording, first.recording.time_s), scenario.quantities,
+                second.rest_pose))
+            if isinstance(resampled, Unavailable):
+                resampled = {q: resampled for q in scenario.quantities if _is_series(q)}
+            values.update(resampled)
         for q in scenario.quantities:
             verdicts.append(_judge(scenario, second.backend, first.backend, q, values[q],
                                    first.values[q], budgets, (first.backend, second.backend),
                                    "backend"))
     return verdicts
+
+
+def planned_comparisons(scenarios: list[Scenario], backends: int) -> int:
+    """How many comparisons a run of ``scenarios`` on ``backends`` engines makes (no engine
+    needed: the oracle's coverage is known from the scenario)."""
+    total = 0
+    for s in scenarios:
+        covered = len(set(s.quantities) & ORACLE_QUANTITIES[s.oracle])
+        total += backends * covered + backends * (backends - 1) // 2 * len(s.quantities)
+    return total
+
+
+@dataclass
+class SuiteRun:
+    """What :func:`run_suite` produced: every verdict, every output, and the runs skipped
+    because a backend does not declare a scenario's capability."""
+
+    verdicts: list[Verdict] = field(default_factory=list)
+    outputs: list[RunOutput] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)
+
+
+def run_suite(scenarios: list[Scenario], backends: list[str], budgets: Budgets, *,
+              segment_poses: bool = False, defects: dict[str, Defect] | None = None,
+              on_start: Callable[[Scenario, str], None] | None = None,
+              on_output: Callable[[Scenario, RunOutput], None] | None = None,
+              on_verdicts: Callable[[list[Verdict]], None] | None = None) -> SuiteRun:
+    """Every scenario on every backend, judged. ``defects`` plants a defect in the backends it
+    names. A run that raises becomes a failed ``(run)`` verdict with the message; only
+    ``KeyboardInterrupt`` (and other non-``Exception`` signals) propagate."""
+    suite = SuiteRun()
+    defects = defects or {}
+    for scenario in scenarios:
+        outputs = []
+        for name in backends:
+            if on_start is not None:
+                on_start(scenario, name)
+            if scenario.procedure not in get_backend(name).capabilities:
+                suite.skipped.append(f"{scenario.name} skipped on {name}: the backend does not "
+                                     f"declare the {scenario.procedure!r} capability")
+                continue
+            try:
+                out = run_one(scenario, name, segment_poses=segment_poses,
+                              defect=defects.get(name))
+            except Exception as exc:
+                suite.verdicts.append(Verdict.failed_run(scenario.name, name,
+                                                         describe_failure(exc)))
+                continue
+            outputs.append(out)
+            suite.outputs.append(out)
+            if on_output is not None:
+                on_output(scenario, out)
+        found = compare(scenario, outputs, budgets)
+        suite.verdicts.extend(found)
+        if on_verdicts is not None:
+            on_verdicts(found)
+    return suite

@@ -17,7 +17,7 @@ import numpy as np
 
 from conformance.quantities import QUANTITIES
 from interchange import wire
-from interchange.errors import DocumentError, InterchangeError, Violation
+from interchange.errors import DocumentError, InterchangeError, UsageError, Violation
 from interchange.jsonio import read_toml_file
 from interchange.models.fitting_document import FittingDocument
 from interchange.validation import schema_violations
@@ -32,10 +32,10 @@ _RIG_OF = {"static": {"cantilever"}, "modal": {"cantilever"},
 _PRODUCES = {
     "static": {"tip_displacement", "tip_rotation", "lead_lag", "droop", "twist"},
     "modal": {"bending_x_1", "bending_x_2", "bending_y_1", "bending_y_2", "torsion_1"},
-    "free_vibration": {"position", "orientation", "omega", "velocity_cg", "velocity_face_centre",
+    "free_vibration": {"cg_displacement", "head_rotation", "omega", "velocity_cg", "velocity_face_centre",
                        "lead_lag", "droop", "twist", "ring_bending_x", "ring_torsion",
                        "ring_torsion_damping", "linear_momentum", "angular_momentum"},
-    "driven": {"position", "orientation", "omega", "velocity_cg", "velocity_face_centre",
+    "driven": {"cg_displacement", "head_rotation", "omega", "velocity_cg", "velocity_face_centre",
                "lead_lag", "droop", "twist", "linear_momentum", "angular_momentum"},
 }
 _ORACLE_FOR = {"static": {"fe_static", "none"}, "modal": {"fe_modal", "none"},
@@ -61,6 +61,9 @@ class Scenario:
     grip_torque_rate_nm_s: np.ndarray
     duration_s: float
     sample_interval_s: float
+    #: The step a fixed-step backend runs this scenario at when its declared step is longer
+    #: (None: every backend at its declared step).
+    fixed_step_s: float | None = None
 
     def sample_times_s(self) -> np.ndarray:
         """The common time grid: interval, 2·interval, …, duration."""
@@ -111,6 +114,12 @@ def _check(data: dict[str, Any]) -> list[Violation]:
     if procedure == "driven" and "grip_torque_rate_nm_s" not in data:
         problems.append(Violation("/grip_torque_rate_nm_s", "required by procedure 'driven'",
                                   None))
+    if "fixed_step_s" in data and "sample_interval_s" in data:
+        ratio = data["sample_interval_s"] / data["fixed_step_s"]
+        if abs(ratio - round(ratio)) > 1e-9 * ratio:
+            problems.append(Violation("/fixed_step_s", "must divide sample_interval_s into "
+                                      "whole steps (engines count time in steps)",
+                                      data["fixed_step_s"]))
     if data["rig"] != "driven" and "clamp_mm" not in data:
         problems.append(Violation("/clamp_mm", "required by a clamped rig", None))
     return problems
@@ -135,7 +144,8 @@ def load_scenario(path: str | Path) -> Scenario:
         tip_torque_nm=np.array(data.get("tip_torque_nm", zeros), float),
         grip_torque_rate_nm_s=np.array(data.get("grip_torque_rate_nm_s", zeros), float),
         duration_s=float(data.get("duration_s", 0.0)),
-        sample_interval_s=float(data.get("sample_interval_s", 0.0)))
+        sample_interval_s=float(data.get("sample_interval_s", 0.0)),
+        fixed_step_s=float(data["fixed_step_s"]) if "fixed_step_s" in data else None)
 
 
 def _bundled_dir() -> Path:
@@ -153,14 +163,19 @@ def default_scenarios(names: list[str] | None = None) -> list[Scenario]:
     """The bundled scenarios (all, or those named); a name may also be a path to a file."""
     chosen = names or scenario_names()
     out = []
+    repeated = sorted({n for n in chosen if chosen.count(n) > 1})
+    if repeated:
+        raise UsageError(f"scenario {', '.join(repeated)} named more than once")
     for name in chosen:
         path = Path(name)
-        if path.suffix == ".toml" and path.is_file():
+        if path.suffix == ".toml":  # a file of the user's: missing or bad is an input error
+            if not path.is_file():
+                raise InterchangeError(f"{path}: no such scenario file")
             out.append(load_scenario(path))
             continue
         bundled = _bundled_dir() / f"{name}.toml"
         if not bundled.is_file():
-            raise InterchangeError(f"unknown scenario {name!r}; bundled: "
-                                   f"{', '.join(scenario_names())} (or a path to a .toml file)")
+            raise UsageError(f"unknown scenario {name!r}; bundled: "
+                             f"{', '.join(scenario_names())} (or a path to a .toml file)")
         out.append(load_scenario(bundled))
     return out

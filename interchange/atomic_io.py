@@ -9,7 +9,20 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_write_bytes", "atomic_write_text"]
+__all__ = ["atomic_write_bytes", "atomic_write_text", "give_target_mode"]
+
+
+def give_target_mode(tmp_path: str | os.PathLike[str], target: str | os.PathLike[str]) -> None:
+    """Give a temporary file (``mkstemp`` makes it 0600) the mode the target will need: the
+    existing file's when replacing one, else what the umask allows (0666 & ~umask), as a file
+    created in place would have."""
+    target = Path(target)
+    if target.exists():
+        os.chmod(tmp_path, target.stat().st_mode & 0o7777)
+    else:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp_path, 0o666 & ~umask)
 
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
@@ -22,12 +35,7 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
             handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
-        if target.exists():
-            os.chmod(tmp_name, target.stat().st_mode & 0o7777)
-        else:
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(tmp_name, 0o666 & ~umask)
+        give_target_mode(tmp_name, target)
         os.replace(tmp_name, target)
     except BaseException:
         try:

@@ -21,6 +21,7 @@ from typing import Callable
 
 import numpy as np
 
+from interchange.errors import ModelError
 from interchange.spatial import skew
 
 __all__ = ["TipBody", "BeamModel", "StaticResult", "Mode", "assemble", "static_tip_load",
@@ -75,7 +76,7 @@ class BeamModel:
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.clamp_m < self.length_m:
-            raise ValueError(f"clamp length {self.clamp_m} m must be in [0, {self.length_m}) m")
+            raise ModelError(f"clamp length {self.clamp_m} m must be in [0, {self.length_m}) m")
 
 
 @dataclass(frozen=True)
@@ -138,7 +139,7 @@ def assemble(model: BeamModel, n_elements: int) -> tuple[np.ndarray, np.ndarray,
     row ``5 (i − 1) + k`` is DOF k of node i (i ≥ 1), and the tip node is last.
     """
     if n_elements < 1:
-        raise ValueError("n_elements must be ≥ 1")
+        raise ModelError("n_elements must be ≥ 1")
     nodes = np.linspace(model.clamp_m, model.length_m, n_elements + 1)
     breaks = np.asarray(sorted(set(model.breakpoints_m)), float)
     size = DOFS_PER_NODE * (n_elements + 1)
@@ -214,7 +215,7 @@ def modes(model: BeamModel, n_elements: int, count: int = 6) -> list[Mode]:
     mu, vectors = np.linalg.eigh(b)
     mu, vectors = mu[::-1], vectors[:, ::-1]
     if mu[-1] < -1e-12 * mu[0]:
-        raise ValueError("mass matrix is not positive definite (is the tip body's inertia "
+        raise ModelError("mass matrix is not positive definite (is the tip body's inertia "
                          "physical?)")
     eigenvalues = 1.0 / np.maximum(mu, np.finfo(float).tiny)
     shapes = np.linalg.solve(r.T, vectors) / np.sqrt(np.maximum(mu, np.finfo(float).tiny))

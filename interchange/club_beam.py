@@ -10,11 +10,9 @@ the linear frequencies of a cantilever).
 
 from __future__ import annotations
 
-import numpy as np
-
 from interchange.beam_fe import BeamModel, TipBody
 from interchange.models.fitting_document import FittingDocument
-from interchange.shaft_profile import ShaftProfile
+from interchange.shaft_profile import ShaftProfile, club_linear_mass
 from interchange.spatial import cg_offset_in_head, document_inertia_to_head, head_in_tip_frame
 
 __all__ = ["FREQUENCY_CLAMP_M", "head_tip_body", "club_beam_model"]
@@ -38,17 +36,12 @@ def club_beam_model(doc: FittingDocument, clamp_m: float = FREQUENCY_CLAMP_M,
                     include_grip: bool = True, include_head: bool = True) -> BeamModel:
     """FE model of the assembled club (shaft, grip mass, head) clamped at the butt."""
     profile = ShaftProfile.from_shaft(doc.shaft)
-    grip_length = doc.grip.length_m
-    grip_lambda = doc.grip.mass_kg / grip_length if include_grip else 0.0
-
-    def linear_mass(s):
-        s = np.asarray(s, float)
-        return profile.linear_mass_kg_m(s) + np.where(s < grip_length, grip_lambda, 0.0)
-
+    linear_mass, breakpoints = club_linear_mass(profile, doc.grip.length_m,
+                                                doc.grip.mass_kg if include_grip else 0.0)
     return BeamModel(
         length_m=doc.shaft.total_length_m, clamp_m=clamp_m, ei_nm2=profile.ei_nm2,
         gj_nm2=profile.gj_nm2, linear_mass_kg_m=linear_mass,
         polar_mass_kg_m=profile.polar_mass_kg_m,
         tip=head_tip_body(doc) if include_head else None,
-        breakpoints_m=profile.breakpoints_m + (grip_length,),
+        breakpoints_m=breakpoints,
     )

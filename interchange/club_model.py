@@ -37,8 +37,9 @@ import numpy as np
 
 from interchange.beam_fe import TipBody
 from interchange.club_beam import head_tip_body
+from interchange.errors import ModelError
 from interchange.models.fitting_document import FittingDocument
-from interchange.shaft_profile import ShaftProfile
+from interchange.shaft_profile import ShaftProfile, club_linear_mass
 from interchange.spatial import head_in_tip_frame
 
 __all__ = ["RigidPart", "SpringJoint", "ClubModel", "build_club_model", "DEFAULT_SEGMENTS",
@@ -134,21 +135,16 @@ def build_club_model(doc: FittingDocument, segments: int = DEFAULT_SEGMENTS,
                      damping_alpha_s: float = DEFAULT_DAMPING_ALPHA_S) -> ClubModel:
     """The lumped club of ``doc`` with ``segments`` flexible segments after ``root_m``."""
     if segments < 1:
-        raise ValueError(f"segments must be ≥ 1 (got {segments})")
+        raise ModelError(f"segments must be ≥ 1 (got {segments})")
     length = doc.shaft.total_length_m
     if not 0.0 <= root_m < length:
-        raise ValueError(f"root (clamp) length must be in [0, {length * 1e3:g}) mm "
+        raise ModelError(f"root (clamp) length must be in [0, {length * 1e3:g}) mm "
                          f"(got {root_m * 1e3:g} mm)")
-    if damping_alpha_s < 0.0:
-        raise ValueError("damping_alpha_s must be ≥ 0")
+    if not damping_alpha_s >= 0.0:
+        raise ModelError("damping_alpha_s must be ≥ 0")
     profile = ShaftProfile.from_shaft(doc.shaft)
-    grip_length, grip_lambda = doc.grip.length_m, doc.grip.mass_kg / doc.grip.length_m
-
-    def lam(s):
-        s = np.asarray(s, float)
-        return profile.linear_mass_kg_m(s) + np.where(s < grip_length, grip_lambda, 0.0)
-
-    breaks = list(profile.breakpoints_m) + [grip_length]
+    lam, breakpoints = club_linear_mass(profile, doc.grip.length_m, doc.grip.mass_kg)
+    breaks = list(breakpoints)
     root_part = (_rigid_part("root", 0.0, root_m, lam, profile.polar_mass_kg_m, breaks)
                  if root_m > 0.0 else
                  RigidPart("root", 0.0, 0.0, 0.0, np.zeros(3), np.zeros((3, 3))))

@@ -26,6 +26,7 @@ import numpy as np
 
 from interchange import canonical_json
 from interchange.atomic_io import atomic_write_bytes
+from interchange.errors import ModelError
 from interchange.mesh_check import signed_volume
 from interchange.mesh_io import obj_bytes
 
@@ -155,7 +156,7 @@ def _weight(params: DriverHeadParams) -> tuple[np.ndarray, np.ndarray]:
              (centre + [0, 0, height])[None, :]]
     v, f = _lathe(rings)
     if (piecewise_ellipsoid_level(inner, v) >= 1.0).any():
-        raise ValueError("the tungsten weight does not fit inside the cavity; reduce "
+        raise ModelError("the tungsten weight does not fit inside the cavity; reduce "
                          "weight_radius_mm/weight_height_mm or weight_back_mm")
     return v, f
 
@@ -169,11 +170,11 @@ def driver_head_meshes(params: DriverHeadParams = DriverHeadParams()) -> DriverH
     """Generate the parts; a left-handed head is the right-handed one mirrored through x–z."""
     outer, inner = params.outer_semi_axes(), params.inner_semi_axes()
     if (inner <= 0).any():
-        raise ValueError("wall thicknesses must be smaller than the semi-axes")
+        raise ModelError("wall thicknesses must be smaller than the semi-axes")
     if not -inner[5] < params.crown_line_mm < inner[4]:
-        raise ValueError("crown_line_mm must lie strictly inside the cavity's height")
+        raise ModelError("crown_line_mm must lie strictly inside the cavity's height")
     if params.hand not in ("right", "left"):
-        raise ValueError("hand must be 'right' or 'left'")
+        raise ModelError("hand must be 'right' or 'left'")
     phi = np.linspace(0.0, 2 * np.pi, params.azimuth_steps, endpoint=False)
     thetas = np.linspace(0.0, np.pi, 2 * params.polar_steps + 1)[1:-1]
     envelope = _lathe([_point(outer, np.array([0.0]), np.array([0.0]))]

@@ -12,8 +12,12 @@ from typing import Any
 
 __all__ = [
     "InterchangeError",
+    "AnalysisError",
     "DocumentError",
+    "EngineLimitError",
     "JsonSyntaxError",
+    "ModelError",
+    "SimulationError",
     "UnknownWireVersionError",
     "UsageError",
     "Violation",
@@ -88,3 +92,24 @@ class UnknownWireVersionError(InterchangeError):
 
 class UsageError(InterchangeError):
     """A command-line or API argument is wrong (exit status 2 in the CLI)."""
+
+
+class ModelError(InterchangeError):
+    """A model cannot be built as asked: a discretisation, rig or geometry outside its range, or
+    a model handed to a rig it does not fit (exit status 1 in the CLI; the CLI checks its own
+    options first and reports those as usage errors)."""
+
+
+class EngineLimitError(ModelError):
+    """An engine cannot represent this model (e.g. PyBullet's 128-degree-of-freedom command
+    arrays); refused before anything runs."""
+
+
+class SimulationError(InterchangeError):
+    """A simulation became unstable, produced non-finite state or failed inside the engine;
+    never returned as data."""
+
+
+class AnalysisError(InterchangeError):
+    """A measurement cannot be made from the data given (e.g. a ring-down with fewer than two
+    zero crossings: a flat or overdamped signal)."""

@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from interchange.club_beam import FREQUENCY_CLAMP_M
+from interchange.errors import ModelError
 
 __all__ = ["CantileverRig", "FreeVibrationRig", "DrivenRig", "Rig"]
 
@@ -63,7 +64,7 @@ class DrivenRig:
 
     def __post_init__(self) -> None:
         if not self.grip_m > 0.0:
-            raise ValueError("a driven rig needs a rigid grip body: grip_m > 0")
+            raise ModelError("a driven rig needs a rigid grip body: grip_m > 0")
 
     @property
     def root_m(self) -> float:

@@ -19,7 +19,8 @@ import numpy as np
 
 from interchange.models.fitting_document import Shaft
 
-__all__ = ["ShaftProfile", "BUTT_OUTER_DIAMETER_M", "TIP_OUTER_DIAMETER_M"]
+__all__ = ["ShaftProfile", "BUTT_OUTER_DIAMETER_M", "TIP_OUTER_DIAMETER_M",
+           "club_linear_mass"]
 
 BUTT_OUTER_DIAMETER_M = 0.0155  # 0.610 in, a common driver-shaft butt diameter
 TIP_OUTER_DIAMETER_M = 0.00851  # 0.335 in, the standard wood tip diameter
@@ -85,3 +86,17 @@ class ShaftProfile:
         fm = mid * self.linear_mass_kg_m(mid)
         moment = float(np.sum(h / 6.0 * (f0 + 4.0 * fm + f1)))
         return moment / self.mass_kg()
+
+
+def club_linear_mass(profile: ShaftProfile, grip_length_m: float, grip_mass_kg: float):
+    """λ(s) of the assembled shaft (kg/m): the shaft's plus the grip's mass spread uniformly
+    over [0, grip_length_m) from the butt (its stiffness and polar inertia neglected), and the
+    breakpoints where it kinks or jumps. The one definition the lumped club and the FE oracle
+    share (an independent check is in tests/test_oracles_independent.py)."""
+    grip_lambda = grip_mass_kg / grip_length_m if grip_mass_kg > 0.0 else 0.0
+
+    def linear_mass(s):
+        s = np.asarray(s, float)
+        return profile.linear_mass_kg_m(s) + np.where(s < grip_length_m, grip_lambda, 0.0)
+
+    return linear_mass, profile.breakpoints_m + (grip_length_m,)

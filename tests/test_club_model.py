@@ -7,6 +7,7 @@ import pytest
 
 from interchange import wire
 from interchange.club_model import build_club_model
+from interchange.errors import ModelError
 from interchange.shaft_profile import ShaftProfile
 from tests.conftest import crafted_club, example_json
 
@@ -66,7 +67,7 @@ def test_chain_static_tip_force_is_the_trapezoid_rule(n):
 
 def test_bad_discretisations_are_refused():
     doc = _uniform()
-    with pytest.raises(ValueError, match="segments"):
+    with pytest.raises(ModelError, match="segments"):
         build_club_model(doc, segments=0)
-    with pytest.raises(ValueError, match="clamp"):
+    with pytest.raises(ModelError, match="clamp"):
         build_club_model(doc, root_m=1.0)

@@ -114,25 +114,106 @@ def test_archive_info_and_export(mujoco_run, tmp_path, capsys):
 
 def test_exit_1_with_an_impossible_budget(tmp_path, capsys):
     require_module("mujoco")
-    budgets = tmp_path / "zero.toml"
-    budgets.write_text('budgets_version = "interchange/conformance-budgets/v1"\n[[budget]]\n'
-                       'scenario = "*"\nquantity = "*"\nagainst = "oracle"\nabs = 0.0\n'
-                       'rel = 0.0\nreason = "impossible on purpose (test)"\n', encoding="utf-8")
+    budgets = tmp_path / "tight.toml"
+    budgets.write_text('budgets_version = "interchange/conformance-budgets/v1"\nmax_factor = 10\n'
+                       '[[budget]]\nscenario = "*"\nquantity = "*"\nagainst = "oracle"\n'
+                       'rel = 1e-9\nmeasured = 1e-9\nreason = "impossible on purpose (test)"\n',
+                       encoding="utf-8")
     assert main(["conform", "--backends", "mujoco", "--scenarios", "modes",
                  "--budgets", str(budgets)]) == 1
     text = capsys.readouterr().out
     assert "OVER BUDGET" in text and "impossible on purpose" in text
 
 
-@pytest.mark.parametrize("argv, fragment", [
-    (["--backends", "nope"], "unknown backend 'nope'"),
-    (["--scenarios", "nope"], "unknown scenario 'nope'"),
-    (["--budgets", "/nonexistent/b.toml"], "cannot read budgets"),
-    (["--archive", "/nonexistent/dir/run.mcap"], "does not exist"),
+@pytest.mark.parametrize("argv, status, fragment", [
+    # names and option values the command line gets wrong: usage errors, 2
+    (["--backends", "nope"], 2, "unknown backend 'nope'"),
+    (["--backends", "mujoco,mujoco"], 2, "names mujoco more than once"),
+    (["--backends", ""], 2, "--backends is empty"),
+    (["--scenarios", "nope"], 2, "unknown scenario 'nope'"),
+    (["--scenarios", "modes,modes"], 2, "named more than once"),
+    (["--archive", "/nonexistent/dir/run.mcap"], 2, "does not exist"),
+    (["--plant-defect", "nope@mujoco", "--backends", "mujoco"], 2, "unknown planted defect"),
+    (["--plant-defect", "flat_line", "--backends", "mujoco"], 2, "give NAME@BACKEND"),
+    (["--plant-defect", "flat_line@drake", "--backends", "mujoco"], 2, "not in this run"),
+    (["--require-backends", "nope"], 2, "unknown backend 'nope'"),
+    (["--backends", "mujoco", "--require-backends", "dart"], 2, "leaves out"),
+    # files the command reads that are missing or bad: input errors, 1
+    (["--budgets", "/nonexistent/b.toml"], 1, "cannot read budgets"),
+    (["--scenarios", "/nonexistent/s.toml"], 1, "no such scenario file"),
 ])
-def test_exit_2_on_setup_errors(capsys, argv, fragment):
-    assert main(["conform", *argv]) == 2
-    assert fragment in capsys.readouterr().err
+def test_setup_errors_exit_by_the_one_rule(capsys, argv, status, fragment):
+    require_module("mujoco")
+    assert main(["conform", *argv]) == status
+    err = capsys.readouterr().err
+    assert fragment in err and "Traceback" not in err
+
+
+def test_a_required_backend_that_is_missing_exits_2(capsys, monkeypatch):
+    require_module("mujoco")
+    monkeypatch.setitem(base.REGISTRY, "absent", ("backends.absent_engine_backend", "absent"))
+    assert main(["conform", "--scenarios", "modes", "--require-backends", "mujoco,absent"]) == 2
+    err = capsys.readouterr().err
+    assert "backend 'absent' is not installed" in err
+    assert 'pip install "interchange-golf[absent]"' in err
+    # 'all' means every backend interchange knows, so a missing one fails the same way
+    assert main(["conform", "--scenarios", "modes", "--require-backends", "all"]) == 2
+
+
+def test_any_exception_in_a_run_is_a_failed_verdict(monkeypatch, capsys):
+    require_module("mujoco")
+    import conformance.runner as runner
+
+    def broken(*args, **kwargs):
+        raise ValueError("an engine's own exception type")
+
+    monkeypatch.setattr(runner, "static_response", broken)
+    assert main(["conform", "--backends", "mujoco", "--scenarios", "static_tip_load,modes",
+                 "--format", "json"]) == 1
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err
+    out = json.loads(captured.out)
+    failed = [v for v in out["verdicts"] if not v["pass"]]
+    assert [(v["scenario"], v["quantity"]) for v in failed] == [("static_tip_load", "(run)")]
+    assert "unexpected ValueError: an engine's own exception type" in failed[0]["reason"]
+    assert all(v["pass"] for v in out["verdicts"] if v["scenario"] == "modes")
+
+
+def test_a_quantity_that_cannot_be_measured_fails_alone(monkeypatch, capsys):
+    # An overdamped ring-down has no zero crossings: the ring-down quantities fail with the
+    # reason, the trajectory comparisons are still judged.
+    require_module("mujoco")
+    import conformance.runner as runner
+    from interchange.errors import AnalysisError
+
+    def flat(times_s, signal):
+        raise AnalysisError("fewer than two upward zero crossings (test)")
+
+    monkeypatch.setattr(runner, "zero_crossing_frequency_hz", flat)
+    assert main(["conform", "--backends", "mujoco", "--scenarios", "torsion_ring",
+                 "--format", "json"]) == 1
+    out = json.loads(capsys.readouterr().out)
+    failed = {v["quantity"]: v for v in out["verdicts"] if not v["pass"]}
+    assert set(failed) == {"ring_torsion", "ring_torsion_damping"}
+    assert "mujoco could not produce it: fewer than two upward zero crossings (test)" \
+        in failed["ring_torsion"]["reason"]
+    assert failed["ring_torsion"]["error"] is None
+
+
+def test_a_planted_defect_fails_the_run_and_is_recorded(tmp_path, capsys):
+    require_module("mujoco")
+    archive = tmp_path / "broken.mcap"
+    assert main(["conform", "--backends", "mujoco", "--scenarios", "modes",
+                 "--plant-defect", "torsion_stiffness_minus_5pct@mujoco",
+                 "--archive", str(archive), "--format", "json"]) == 1
+    captured = capsys.readouterr()
+    assert "planted defect torsion_stiffness_minus_5pct in mujoco" in captured.err
+    out = json.loads(captured.out)
+    assert out["planted_defects"] == {"mujoco": "torsion_stiffness_minus_5pct"}
+    failed = {v["quantity"] for v in out["verdicts"] if not v["pass"]}
+    assert failed == {"torsion_1"}  # GJ −5 %: torsion −2.5 %, bending untouched
+    assert main(["archive", "info", str(archive)]) == 0
+    assert "[planted defect: torsion_stiffness_minus_5pct]" in capsys.readouterr().out
 
 
 def test_an_interrupted_run_leaves_a_readable_archive(tmp_path, monkeypatch, capsys):
@@ -157,6 +238,49 @@ def test_an_interrupted_run_leaves_a_readable_archive(tmp_path, monkeypatch, cap
     info = json.loads(capsys.readouterr().out)
     assert info["complete"] is False and info["finished"] == ["modes/mujoco"]
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
+
+
+@pytest.mark.parametrize("content, fragment", [
+    (b"", "not a readable MCAP archive"),
+    (b"not an mcap file at all", "not a readable MCAP archive"),
+    (b"\x89MCAP0\r\n" + b"\xff" * 64, "not a readable MCAP archive"),
+])
+def test_damaged_archives_are_refused_cleanly(tmp_path, capsys, content, fragment):
+    path = tmp_path / "bad.mcap"
+    path.write_bytes(content)
+    for argv in (["archive", "info", str(path)],
+                 ["archive", "export", str(path), "--scenario", "modes", "--backend", "mujoco"]):
+        assert main(argv) == 1
+        err = capsys.readouterr().err
+        assert fragment in err and str(path) in err and "Traceback" not in err
+
+
+def test_a_truncated_archive_is_refused_cleanly(mujoco_run, tmp_path, capsys):
+    _, _, archive, _ = mujoco_run
+    data = archive.read_bytes()
+    for cut in (len(data) // 2, len(data) - 40, 100):
+        path = tmp_path / f"cut{cut}.mcap"
+        path.write_bytes(data[:cut])
+        assert main(["archive", "export", str(path), "--scenario", "free_vibration",
+                     "--backend", "mujoco"]) == 1
+        err = capsys.readouterr().err
+        assert "not a readable MCAP archive" in err and "Traceback" not in err
+    assert main(["archive", "info", str(tmp_path)]) == 1  # a directory
+    assert "no such archive" in capsys.readouterr().err
+
+
+def test_outputs_follow_the_umask(tmp_path):
+    require_module("mujoco")
+    import os
+
+    old = os.umask(0o027)
+    try:
+        assert main(["conform", "--backends", "mujoco", "--scenarios", "modes", "--archive",
+                     str(tmp_path / "run.mcap"), "--junit", str(tmp_path / "run.xml")]) == 0
+    finally:
+        os.umask(old)
+    for name in ("run.mcap", "run.xml"):
+        assert (tmp_path / name).stat().st_mode & 0o777 == 0o640, name
 
 
 def test_same_run_same_archive_bytes(tmp_path):

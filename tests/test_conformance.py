@@ -54,33 +54,29 @@ def test_unknown_scenario_lists_the_bundled_ones():
         default_scenarios(["nope"])
 
 
-def test_budget_lookup_prefers_the_most_specific_entry(tmp_path):
+HEADER = 'budgets_version = "interchange/conformance-budgets/v1"\nmax_factor = 10\n'
+
+
+def _entry(scenario="*", quantity="*", against="backend", backend=None, versus=None,
+           kind="rel", value=1e-3, measured=None, reason="entry written for the test"):
+    lines = ["[[budget]]", f'scenario = "{scenario}"', f'quantity = "{quantity}"']
+    lines += [f'backend = "{backend}"'] if backend else []
+    lines += [f'versus = "{versus}"'] if versus else []
+    lines += [f'against = "{against}"', f"{kind} = {value!r}",
+              f"measured = {measured if measured is not None else value / 3!r}",
+              f'reason = "{reason}"']
+    return "\n".join(lines) + "\n"
+
+
+def _budgets(tmp_path, *entries, header=HEADER):
     path = tmp_path / "b.toml"
-    path.write_text('''budgets_version = "interchange/conformance-budgets/v1"
-[[budget]]
-scenario = "*"
-quantity = "*"
-against = "backend"
-abs = 0.0
-rel = 1e-3
-reason = "general pairwise entry for the test"
-[[budget]]
-scenario = "modes"
-quantity = "*"
-against = "backend"
-abs = 0.0
-rel = 1e-4
-reason = "scenario-specific entry for the test"
-[[budget]]
-scenario = "modes"
-quantity = "torsion_1"
-backend = "drake"
-against = "backend"
-abs = 1.0
-rel = 0.0
-reason = "backend- and quantity-specific entry"
-''', encoding="utf-8")
-    budgets = load_budgets(path)
+    path.write_text(header + "".join(entries), encoding="utf-8")
+    return load_budgets(path)
+
+
+def test_budget_lookup_prefers_the_most_specific_entry(tmp_path):
+    budgets = _budgets(tmp_path, _entry(value=1e-3), _entry("modes", value=1e-4),
+                       _entry("modes", "torsion_1", backend="drake", kind="abs", value=1.0))
     assert budgets.find("static_tip_load", "twist", ("mujoco", "drake"), "backend").rel == 1e-3
     assert budgets.find("modes", "bending_x_1", ("mujoco", "drake"), "backend").rel == 1e-4
     assert budgets.find("modes", "torsion_1", ("mujoco", "drake"), "backend").abs == 1.0
@@ -89,16 +85,10 @@ reason = "backend- and quantity-specific entry"
 
 
 def test_a_pair_entry_beats_single_backend_entries_of_the_same_scenario(tmp_path):
-    path = tmp_path / "b.toml"
-    entry = ('[[budget]]\nscenario = "{s}"\nquantity = "{q}"\nbackend = "{b}"\n{v}'
-             'against = "backend"\nabs = 0.0\nrel = {r}\nreason = "entry for the test"\n')
-    path.write_text('budgets_version = "interchange/conformance-budgets/v1"\n'
-                    + entry.format(s="ring", q="*", b="pybullet", v="", r=0.5)
-                    + entry.format(s="ring", q="twist", b="opensim", v="", r=0.4)
-                    + entry.format(s="ring", q="*", b="opensim", v='versus = "pybullet"\n', r=1e-4)
-                    + entry.format(s="*", q="*", b="opensim", v='versus = "mujoco"\n', r=1e-5),
-                    encoding="utf-8")
-    budgets = load_budgets(path)
+    budgets = _budgets(tmp_path, _entry("ring", backend="pybullet", value=0.5),
+                       _entry("ring", "twist", backend="opensim", value=0.4),
+                       _entry("ring", backend="opensim", versus="pybullet", value=1e-4),
+                       _entry(backend="opensim", versus="mujoco", value=1e-5))
     assert budgets.find("ring", "twist", ("pybullet", "opensim"), "backend").rel == 1e-4
     assert budgets.find("ring", "twist", ("opensim", "pybullet"), "backend").rel == 1e-4
     assert budgets.find("ring", "twist", ("opensim", "drake"), "backend").rel == 0.4
@@ -107,32 +97,39 @@ def test_a_pair_entry_beats_single_backend_entries_of_the_same_scenario(tmp_path
     assert budgets.find("ring", "twist", ("opensim", "mujoco"), "backend").rel == 0.4
     assert budgets.find("ring", "omega", ("opensim", "mujoco"), "backend").rel == 1e-5
     assert budgets.find("other", "omega", ("mujoco", "opensim"), "backend").rel == 1e-5
-    path.write_text('budgets_version = "interchange/conformance-budgets/v1"\n'
-                    + entry.format(s="*", q="*", b="*", v='versus = "pybullet"\n', r=1e-4),
-                    encoding="utf-8")
     with pytest.raises(DocumentError) as info:
-        load_budgets(path)
+        _budgets(tmp_path, _entry(versus="pybullet"))
     assert info.value.pointer == "/budget/0/versus"
-    path.write_text('budgets_version = "interchange/conformance-budgets/v1"\n'
-                    + entry.format(s="*", q="*", b="opensim", v='versus = "opensim"\n', r=1e-4),
-                    encoding="utf-8")
     with pytest.raises(DocumentError, match="different, named backend"):
-        load_budgets(path)
+        _budgets(tmp_path, _entry(backend="opensim", versus="opensim"))
 
 
 def test_bundled_budgets_are_valid_and_every_entry_has_a_reason():
     budgets = load_budgets()
-    assert all(len(e.budget.reason) > 40 for e in budgets._entries)
+    assert all(len(e.budget.reason) > 40 for e in budgets.entries)
 
 
-def test_budget_file_errors(tmp_path):
-    path = tmp_path / "b.toml"
-    path.write_text('budgets_version = "interchange/conformance-budgets/v1"\n[[budget]]\n'
-                    'scenario = "*"\nquantity = "*"\nagainst = "oracle"\nabs = -1\nrel = 0\n'
-                    'reason = "negative on purpose"\n', encoding="utf-8")
+@pytest.mark.parametrize("entry, pointer, fragment", [
+    (_entry(kind="abs", value=-1.0), "/budget/0/abs", "> 0"),
+    (_entry(value=1.0, measured=0.5), "/budget/0/rel", "< 1"),  # a zero signal would pass
+    (_entry(value=1e-3, measured=1e-5), "/budget/0/rel", "at most max_factor = 10"),
+    (_entry(value=1e-3, measured=2e-3), "/budget/0/measured", "fails its own measurement"),
+    (_entry(kind="abs", value=1e-3), "/budget/0/abs", "spans quantities of different units"),
+    (_entry().replace("measured = ", "#"), "/budget/0/measured", "required"),
+    (_entry() + 'abs = 1.0\n', "/budget/0", "exactly one of rel"),
+    (_entry().replace("rel = ", "#"), "/budget/0", "exactly one of rel"),
+])
+def test_budget_file_errors(tmp_path, entry, pointer, fragment):
     with pytest.raises(DocumentError) as info:
-        load_budgets(path)
-    assert info.value.pointer == "/budget/0/abs"
+        _budgets(tmp_path, entry)
+    assert info.value.pointer == pointer
+    assert fragment in str(info.value)
+
+
+def test_max_factor_is_at_most_ten(tmp_path):
+    with pytest.raises(DocumentError) as info:
+        _budgets(tmp_path, _entry(), header=HEADER.replace("max_factor = 10", "max_factor = 11"))
+    assert info.value.pointer == "/max_factor"
 
 
 def test_error_metrics():

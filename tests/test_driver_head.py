@@ -9,6 +9,7 @@ import pytest
 
 from interchange.driver_head import (DriverHeadParams, driver_head_meshes,
                                      piecewise_ellipsoid_level, write_driver_head)
+from interchange.errors import ModelError
 from interchange.head_assembly import evaluate
 from interchange.head_document import head_fields
 from interchange.head_manifest import load_manifest
@@ -38,9 +39,7 @@ def test_numbers_are_those_of_a_460cc_driver(default_head):
     assert 190.0 <= fields["mass_grams"] <= 205.0
     assert 440.0 <= fields["volume_cc"] <= 460.0
     assert 4000.0 <= fields["inertia_tensor_cg_g_cm2"]["Izz_face_normal"] <= 5900.0
-    # Measured with the defaults (docs/mesh-inertia.md): 197.223 g, 458.957 cc, 4465.1 g·cm².
-    assert fields["mass_grams"] == pytest.approx(197.223, abs=0.002)
-    assert fields["inertia_tensor_cg_g_cm2"]["Izz_face_normal"] == pytest.approx(4465.1, abs=0.1)
+    # The exact numbers of the defaults are regression pins: tests/test_regression_pins.py.
     masses = {p.spec.name: p.properties.mass_kg * 1e3 for p in result.parts}
     assert masses["weight"] == pytest.approx(19300 * np.pi * 7.0**2 * 10.0 * 1e-9 * 1e3
                                              * np.sin(2 * np.pi / 128) / (2 * np.pi / 128),
@@ -78,7 +77,7 @@ def test_left_handed_head_has_the_same_document_fields(tmp_path, default_head):
 
 
 def test_parameters_that_do_not_fit_are_refused():
-    with pytest.raises(ValueError, match="does not fit inside the cavity"):
+    with pytest.raises(ModelError, match="does not fit inside the cavity"):
         driver_head_meshes(DriverHeadParams(weight_radius_mm=30.0))
-    with pytest.raises(ValueError, match="crown_line_mm"):
+    with pytest.raises(ModelError, match="crown_line_mm"):
         driver_head_meshes(DriverHeadParams(crown_line_mm=40.0))

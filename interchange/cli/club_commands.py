@@ -12,7 +12,7 @@ import numpy as np
 from interchange import canonical_json, wire
 from interchange.club_model import DEFAULT_DAMPING_ALPHA_S, build_club_model
 from interchange.cli.options import parse_xyz
-from interchange.errors import InterchangeError, UsageError
+from interchange.errors import EngineLimitError, InterchangeError, UsageError
 from interchange.models.fitting_document import FittingDocument
 from interchange.rigs import CantileverRig
 
@@ -37,13 +37,15 @@ def _clamp_m(args: argparse.Namespace, doc: FittingDocument) -> float:
     return clamp
 
 
-
 def _plant(args: argparse.Namespace, doc: FittingDocument, clamp: float):
     from backends.base import get_backend
 
     backend = get_backend(args.backend)
     model = build_club_model(doc, segments=args.segments, root_m=clamp)
-    return backend, backend.build(model, CantileverRig(clamp))
+    try:
+        return backend, backend.build(model, CantileverRig(clamp))
+    except EngineLimitError as exc:  # --segments beyond what this engine holds: the option
+        raise UsageError(str(exc)) from None
 
 
 def _emit(args: argparse.Namespace, data: dict[str, Any], text: str) -> None:

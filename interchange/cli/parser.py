@@ -28,11 +28,29 @@ def _add_club_options(p: argparse.ArgumentParser) -> None:
                    help=f"shaft segments of the lumped model (default {DEFAULT_SEGMENTS})")
 
 
+def _conform_epilog() -> str:
+    from conformance.defects import DEFECTS
+    from conformance.scenario import scenario_names
+
+    lines = ["bundled scenarios: " + ", ".join(scenario_names()), "", "planted defects:"]
+    lines += [f"  {d.name:<30} {d.summary}" for d in DEFECTS.values()]
+    return "\n".join(lines)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="interchange",
-        description="Golf club fitting simulation across physics engines: wire formats, "
-                    "validation and physical-consistency lint.")
+        description="Reproducible golf club fitting simulation across physics engines: "
+                    "validate and canonicalise the wire formats (fitting documents, delivery "
+                    "trajectories, fitting reports), compute clubhead mass properties from "
+                    "meshes, build the flexible club in MuJoCo, Drake, DART, PyBullet and "
+                    "OpenSim, and judge the engines against analytic oracles and each other "
+                    "('conform').",
+        epilog="exit status: 0 success; 1 an input file is missing, unreadable or invalid, "
+               "or a check failed (invalid document, over budget, failed run); 2 a usage "
+               "error (unknown option, command, name or backend, an option value out of "
+               "range, a missing engine); 130 interrupted. 'interchange COMMAND --help' "
+               "describes each command.")
     parser.add_argument("-V", "--version", action="version", version=f"interchange {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
@@ -83,9 +101,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="handedness of the head (default: the manifest's, the updated "
                         "document's, or right)")
     p.add_argument("--face-normal", metavar="AXIS",
-                   help="face-normal direction at address in mesh axes: +x, -y, ... or x,y,z "
-                        "(default +x)")
-    p.add_argument("--up", metavar="AXIS", help="up direction in mesh axes (default +z)")
+                   help="face-normal direction at address in mesh axes: +x, -y, ... (x means "
+                        "+x) or three numbers X,Y,Z (default +x)")
+    p.add_argument("--up", metavar="AXIS", help="up direction in mesh axes, as --face-normal "
+                                                "(default +z)")
     p.add_argument("--flip", action="store_true",
                    help="reverse the faces of inward-wound meshes (with a warning) instead of "
                         "refusing them")
@@ -135,19 +154,33 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("conform", help="run the conformance scenarios on the engines and judge "
                                        "them against oracles and each other",
-                       description="Run each scenario (conformance/scenarios/) on each backend, "
-                                   "normalise the results to delivery trajectories, diff them "
-                                   "against the oracles and between backends, and judge every "
-                                   "diff against the tolerance budgets. Exit 0 when all are "
-                                   "within budget, 1 when any is over, 2 on a usage or setup "
-                                   "error.")
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       description="Run each scenario on each backend, normalise the results to "
+                                   "delivery trajectories, diff them against the oracles and "
+                                   "between backends, and judge every diff against the "
+                                   "tolerance budgets. Exit 0 when all are within budget, 1 "
+                                   "when any is over or a run failed (or the budgets or a "
+                                   "scenario file cannot be read), 2 on a usage error "
+                                   "(unknown or missing backend, scenario or defect), 130 when "
+                                   "interrupted.",
+                       epilog=_conform_epilog())
     p.add_argument("--backends", metavar="LIST|all",
-                   help="comma-separated backends, or 'all' (default: every installed one)")
+                   help="comma-separated backends, or 'all' (default: every installed one; "
+                        "missing ones are skipped with the reason)")
+    p.add_argument("--require-backends", metavar="LIST|all",
+                   help="these backends must be installed and run, else exit 2 ('all': every "
+                        "backend interchange knows); for CI")
     p.add_argument("--scenarios", metavar="LIST",
                    help="comma-separated scenario names or .toml paths (default: all bundled)")
     p.add_argument("--budgets", metavar="FILE", help="budgets TOML (default: the bundled one)")
     p.add_argument("--archive", metavar="OUT.mcap", help="write an MCAP archive of the run")
     p.add_argument("--junit", metavar="FILE", help="write JUnit XML, one case per comparison")
+    p.add_argument("--plant-defect", metavar="NAME@BACKEND", action="append",
+                   help="plant a deliberately broken model or plant in one backend, to see "
+                        "the harness fail (repeatable, one per backend); names below")
+    p.add_argument("--budget-report", action="store_true",
+                   help="also list every budget entry: its budget, its recorded measured "
+                        "error, the worst error it judged in this run and the ratio")
     _add_format(p)
     p.set_defaults(handler=conform_commands.cmd_conform)
 

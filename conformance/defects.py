@@ -1,0 +1,221 @@
+"""Planted defects: deliberately broken plants that the conformance harness must catch.
+
+A defect is planted in one backend of a run (``interchange conform --plant-defect NAME@BACKEND``,
+or :func:`conformance.runner.run_one` with ``defect=``). It breaks what an engine adapter could
+get wrong, in one of two places:
+
+* the **model** the adapter is given (a wrong stiffness, mass, CG, inertia or damping, as if
+  the adapter had mis-read the engine-neutral club), or
+* the **plant** the adapter returns (loads applied at the wrong point, readings one step
+  stale, a twist reported with the wrong sign, an engine that never steps).
+
+The oracle side is never touched: the FE and momentum oracles still see the document's club, so
+a verdict that fails names a real disagreement. Each defect lists the comparisons that must
+fail when it is planted (``expected``: scenario, quantity, and whether against the oracle or
+another backend); ``tests/test_mutations.py`` plants every defect in two engines and checks it,
+and ``python -m conformance.mutations`` prints the table in docs/conformance.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any, Callable
+
+import numpy as np
+
+from backends.base import Plant
+from interchange.club_model import ClubModel
+from interchange.errors import UsageError
+from interchange.spatial import cross3
+
+__all__ = ["Defect", "DEFECTS", "get_defect", "Expectation"]
+
+#: (scenario, quantity, against): against is "oracle" or "backend".
+Expectation = tuple[str, str, str]
+
+
+def _same_model(model: ClubModel) -> ClubModel:
+    return model
+
+
+def _same_plant(plant: Plant) -> Plant:
+    return plant
+
+
+@dataclass(frozen=True)
+class Defect:
+    """One planted defect: how it breaks the model and/or the plant, and what must fail."""
+
+    name: str
+    summary: str
+    expected: tuple[Expectation, ...]
+    model: Callable[[ClubModel], ClubModel] = _same_model
+    plant: Callable[[Plant], Plant] = _same_plant
+
+
+# ------------------------------------------------------------------------ model defects
+
+def _scale_joint_stiffness(factors: tuple[float, float, float]):
+    def apply(model: ClubModel) -> ClubModel:
+        joints = tuple(replace(j, stiffness_nm_rad=j.stiffness_nm_rad * np.asarray(factors))
+                       for j in model.joints)
+        return replace(model, joints=joints)
+    return apply
+
+
+def _no_damping(model: ClubModel) -> ClubModel:
+    joints = tuple(replace(j, damping_nms_rad=np.zeros(3)) for j in model.joints)
+    return replace(model, joints=joints, damping_alpha_s=0.0)
+
+
+def _heavier_head(model: ClubModel) -> ClubModel:
+    return replace(model, head=replace(model.head, mass_kg=model.head.mass_kg * 1.01))
+
+
+def _head_cg_forward(model: ClubModel) -> ClubModel:
+    cg = model.head.cg_from_tip_in_butt_m + np.array([2e-3, 0.0, 0.0])  # toward the face
+    return replace(model, head=replace(model.head, cg_from_tip_in_butt_m=cg))
+
+
+def _segment_inertia_about_node(model: ClubModel) -> ClubModel:
+    """The middle segment's inertia given about its root node instead of its CG (the
+    parallel-axis term m (‖d‖² I − d dᵀ) added where it must not be)."""
+    index = len(model.segments) // 2
+    part = model.segments[index]
+    d = part.cg_in_butt_m - np.array([0.0, 0.0, part.start_m])
+    wrong = part.inertia_cg_in_butt_kg_m2 + part.mass_kg * (float(d @ d) * np.eye(3)
+                                                            - np.outer(d, d))
+    segments = list(model.segments)
+    segments[index] = replace(part, inertia_cg_in_butt_kg_m2=wrong)
+    return replace(model, segments=tuple(segments))
+
+
+# ------------------------------------------------------------------------ plant defects
+
+class _Proxy:
+    """Forwards everything to the wrapped plant; subclasses override what they break."""
+
+    def __init__(self, plant: Plant) -> None:
+        self._plant = plant
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._plant, name)
+
+
+class _TipLoadAtHeadCg(_Proxy):
+    """The tip force applied at the head's CG instead of the shaft tip point (MuJoCo's
+    ``xfrc_applied`` acts at a body's CoM: the trap the MuJoCo adapter avoids)."""
+
+    def set_tip_load(self, force_in_world_n, torque_in_world_nm) -> None:
+        lever = self._plant.tip_pose_in_world().apply_vector(
+            self._plant.model.head.cg_from_tip_in_butt_m)
+        force = np.asarray(force_in_world_n, float)
+        self._plant.set_tip_load(force, np.asarray(torque_in_world_nm, float)
+                                 + cross3(lever, force))
+
+
+class _StaleReadings(_Proxy):
+    """Every reading after ``advance_to(t)`` is of the state one step earlier (the bug MuJoCo's
+    adapter once had: ``mj_step`` leaves derived quantities at the state before the step)."""
+
+    _READINGS = ("tip_pose_in_world", "head_pose_in_world", "head_twist_at_cg",
+                 "segment_poses_in_world", "butt_pose_in_world", "shaft_deflection",
+                 "momentum_in_world")
+
+    def __init__(self, plant: Plant) -> None:
+        super().__init__(plant)
+        self._held: dict[str, Any] | None = None
+
+    def advance_to(self, time_s: float) -> None:
+        before = time_s - self._plant.settings.time_step_s
+        if before > self._plant.time_s:
+            self._plant.advance_to(before)
+        self._held = {name: getattr(self._plant, name)() for name in self._READINGS}
+        self._plant.advance_to(time_s)
+
+    def _live(self, name: str, *args, **kwargs) -> Any:
+        self._held = None
+        return getattr(self._plant, name)(*args, **kwargs)
+
+    def reset(self) -> None:
+        self._live("reset")
+
+    def settle(self, *args, **kwargs) -> None:
+        self._live("settle", *args, **kwargs)
+
+    def set_joint_state(self, angles_rad, rates_rad_s) -> None:
+        self._live("set_joint_state", angles_rad, rates_rad_s)
+
+    def __getattr__(self, name: str) -> Any:
+        held = self.__dict__.get("_held")
+        if held is not None and name in held:
+            value = held[name]
+            return lambda: value
+        return getattr(self._plant, name)
+
+
+class _TwistSignFlipped(_Proxy):
+    """The shaft twist reported with the wrong sign (a handedness or convention slip)."""
+
+    def shaft_deflection(self):
+        d = self._plant.shaft_deflection()
+        return replace(d, twist_rad=-d.twist_rad)
+
+
+class _FlatLine(_Proxy):
+    """An engine that never steps: ``advance_to`` moves the clock, nothing else moves (a
+    blown-up MuJoCo that silently resets looks like this); settling finds it at rest at once."""
+
+    def __init__(self, plant: Plant) -> None:
+        super().__init__(plant)
+        self._clock: float | None = None
+
+    @property
+    def time_s(self) -> float:
+        return self._plant.time_s if self._clock is None else self._clock
+
+    def reset(self) -> None:
+        self._clock = None
+        self._plant.reset()
+
+    def advance_to(self, time_s: float) -> None:
+        self._clock = float(time_s)
+
+    def settle(self, *args, **kwargs) -> None:
+        return None
+
+
+DEFECTS: dict[str, Defect] = {d.name: d for d in (
+    Defect("damping_removed", "joint damping c = 0 (α = 0 instead of 1e-4 s)",
+           (("torsion_ring", "ring_torsion_damping", "oracle"),), model=_no_damping),
+    Defect("bending_stiffness_minus_2pct", "bending springs 2 % soft (EI read low)",
+           (("static_tip_load", "lead_lag", "oracle"), ("modes", "bending_x_1", "oracle")),
+           model=_scale_joint_stiffness((0.98, 0.98, 1.0))),
+    Defect("torsion_stiffness_minus_5pct", "torsion springs 5 % soft (GJ read low)",
+           (("static_tip_load", "twist", "oracle"), ("modes", "torsion_1", "oracle")),
+           model=_scale_joint_stiffness((1.0, 1.0, 0.95))),
+    Defect("head_mass_plus_1pct", "head mass 1 % high (inertia about the CG unchanged)",
+           (("modes", "bending_x_1", "oracle"),), model=_heavier_head),
+    Defect("head_cg_moved_2mm", "head CG 2 mm toward the face (x_B)",
+           (("modes", "torsion_1", "oracle"),), model=_head_cg_forward),
+    Defect("segment_inertia_about_node", "the middle segment's inertia about its root node, "
+           "not its CG", (("modes", "bending_x_2", "backend"),),
+           model=_segment_inertia_about_node),
+    Defect("tip_load_at_head_cg", "tip force applied at the head CG, not the shaft tip point",
+           (("static_tip_load", "twist", "oracle"),), plant=_TipLoadAtHeadCg),
+    Defect("stale_readings", "readings one step behind the state",
+           (("free_vibration", "omega", "backend"),), plant=_StaleReadings),
+    Defect("twist_sign_flip", "shaft twist reported with the wrong sign",
+           (("static_tip_load", "twist", "oracle"), ("torsion_ring", "twist", "backend")),
+           plant=_TwistSignFlipped),
+    Defect("flat_line", "the engine never steps: the state stays where it starts",
+           (("static_tip_load", "tip_displacement", "oracle"),
+            ("free_vibration", "lead_lag", "backend")), plant=_FlatLine),
+)}
+
+
+def get_defect(name: str) -> Defect:
+    """The defect called ``name``, or a :class:`UsageError` listing the known ones."""
+    if name not in DEFECTS:
+        raise UsageError(f"unknown planted defect {name!r}; known: {', '.join(DEFECTS)}")
+    return DEFECTS[name]

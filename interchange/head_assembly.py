@@ -18,6 +18,7 @@ import numpy as np
 
 from interchange.errors import InterchangeError
 from interchange.head_manifest import LENGTH_UNITS, HeadFrameSpec, Manifest, PartSpec
+from interchange.materials import check_density
 from interchange.mesh_check import CheckedMesh, check_mesh
 from interchange.mesh_inertia import MassProperties, inertia_about_point, mesh_mass_properties
 from interchange.mesh_io import read_mesh
@@ -129,6 +130,10 @@ def _solve_free(manifest: Manifest, unit: dict[str, MassProperties],
                                f"{fixed_mass * 1e3:.6g} g, already at or above the target "
                                f"{target_kg * 1e3:.6g} g; part {part.name!r} would need a "
                                f"density of {density:.6g} kg/m³")
+    problem = check_density(density, f"the solved density of part {part.name!r}")
+    if problem:
+        raise InterchangeError(f"{manifest.source}: for a {target_kg * 1e3:.6g} g head, "
+                               f"{problem}")
     return part, density, {"part": part.name, "quantity": "density_kg_m3", "value": density}
 
 

@@ -227,7 +227,15 @@ def single_mesh_manifest(mesh: str | Path, units: str, density_kg_m3: float | No
 
 
 def axes_from_option(text: str | Sequence[float], what: str) -> np.ndarray:
-    """Parse an axis given on the command line ('+y' or 'x,y,z')."""
-    if isinstance(text, str) and text not in _AXES:
-        text = [float(t) for t in text.split(",")]
+    """Parse an axis given on the command line: '+y', '-z', 'x' (= '+x') or 'X,Y,Z'."""
+    if isinstance(text, str):
+        name = text.strip().lower()
+        name = f"+{name}" if name in ("x", "y", "z") else name
+        if name in _AXES:
+            return parse_axis(_AXES[name], what)
+        try:
+            text = [float(t) for t in name.split(",")]
+        except ValueError:
+            raise ValueError(f"{what} must be an axis (+x, -x, +y, -y, +z, -z, or x, y, z) or "
+                             f"three numbers X,Y,Z (got {text!r})") from None
     return parse_axis(text, what)

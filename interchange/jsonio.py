@@ -14,7 +14,41 @@ from typing import Any
 
 from interchange.errors import DocumentError, InterchangeError, JsonSyntaxError, Violation
 
-__all__ = ["read_toml_file", "parse_json", "read_json_file", "pointer_join", "iter_nonfinite"]
+__all__ = ["read_toml_file", "parse_json", "read_json_file", "pointer_join", "iter_nonfinite",
+           "MAX_NESTING", "MAX_DOCUMENT_BYTES", "check_file_size"]
+
+#: Deepest nesting of arrays and objects accepted. The formats need 5 levels (a trajectory
+#: sample's twist vector); 64 leaves room for vendor extensions and keeps every recursive walk
+#: (validation, canonical form) far from Python's recursion limit.
+MAX_NESTING = 64
+#: Largest document or data file read (bytes). A 10 000-sample delivery trajectory is ~4 MB and
+#: a conformance budgets file ~30 kB; 256 MiB refuses runaway or hostile files before they are
+#: read into memory.
+MAX_DOCUMENT_BYTES = 256 * 1024 * 1024
+
+
+def check_file_size(path: Path, limit: int, what: str) -> None:
+    """Refuse a file larger than ``limit`` bytes before reading it."""
+    try:
+        size = path.stat().st_size
+    except OSError as exc:
+        raise InterchangeError(f"{path}: cannot read {what}: {exc.strerror or exc}") from None
+    if size > limit:
+        raise InterchangeError(f"{path}: {size / 2**20:.1f} MiB is larger than the "
+                               f"{limit / 2**20:.0f} MiB interchange reads as a {what}")
+
+
+def _deeper_than(value: Any, limit: int) -> str | None:
+    """The pointer of the first container nested deeper than ``limit`` (iterative), or None."""
+    stack: list[tuple[Any, str, int]] = [(value, "", 1)]
+    while stack:
+        node, pointer, depth = stack.pop()
+        if isinstance(node, (dict, list)):
+            if depth > limit:
+                return pointer
+            items = node.items() if isinstance(node, dict) else enumerate(node)
+            stack.extend((item, pointer_join(pointer, key), depth + 1) for key, item in items)
+    return None
 
 
 class _DuplicateKey(ValueError):
@@ -65,6 +99,9 @@ def parse_json(text: str, source: str = "<string>") -> Any:
                            parse_constant=_refuse_constant)
     except json.JSONDecodeError as exc:
         raise JsonSyntaxError(source, exc.lineno, exc.colno, exc.msg) from None
+    except RecursionError:
+        raise JsonSyntaxError(source, 1, 1, f"arrays or objects nested deeper than "
+                              f"{MAX_NESTING} levels") from None
     except _DuplicateKey as exc:
         key = exc.args[0]
         index = text.find(json.dumps(key))
@@ -75,6 +112,10 @@ def parse_json(text: str, source: str = "<string>") -> Any:
         index = text.find(token)
         line, column = _position(text, max(index, 0))
         raise JsonSyntaxError(source, line, column, str(exc)) from None
+    deep = _deeper_than(value, MAX_NESTING)
+    if deep is not None:
+        raise DocumentError(source, [Violation(deep, f"arrays and objects may nest at most "
+                                               f"{MAX_NESTING} levels deep", MAX_NESTING + 1)])
     bad = list(iter_nonfinite(value))
     if bad:
         raise DocumentError(source, [Violation(p, "number must be finite (overflows float64)",
@@ -87,17 +128,21 @@ def read_toml_file(path: str | Path, what: str = "file") -> dict[str, Any]:
     import tomllib
 
     path = Path(path)
+    check_file_size(path, MAX_DOCUMENT_BYTES, what)
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except OSError as exc:
         raise InterchangeError(f"{path}: cannot read {what}: {exc.strerror or exc}") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InterchangeError(f"{path}: malformed TOML: {exc}") from None
+    except RecursionError:
+        raise InterchangeError(f"{path}: malformed TOML: nested too deeply") from None
 
 
 def read_json_file(path: str | Path) -> Any:
     """Read and strictly parse a UTF-8 JSON file; errors name the file."""
     path = Path(path)
+    check_file_size(path, MAX_DOCUMENT_BYTES, "document")
     try:
         raw = path.read_bytes()
     except OSError as exc:

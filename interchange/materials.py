@@ -10,7 +10,33 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Material", "MATERIALS", "material_density"]
+__all__ = ["Material", "MATERIALS", "material_density", "DENSITY_RANGE_KG_M3",
+           "HEAD_MASS_RANGE_KG", "check_density", "check_head_mass"]
+
+#: Densities accepted for a part (kg/m³): from structural foams (~30) to osmium (22 590), the
+#: densest element; anything outside is a unit slip (g/cm³ for kg/m³) or a typo.
+DENSITY_RANGE_KG_M3 = (10.0, 25000.0)
+#: Clubhead masses accepted (kg): the fitting document's bound (the heaviest heads, putters,
+#: weigh 300–450 g).
+HEAD_MASS_RANGE_KG = (0.0, 1.0)
+
+
+def check_density(density_kg_m3: float, what: str) -> str | None:
+    """Why ``density_kg_m3`` is not a density a clubhead part can have, or None."""
+    low, high = DENSITY_RANGE_KG_M3
+    if not low <= density_kg_m3 <= high:  # also refuses NaN and ±inf
+        return (f"{what} must be between {low:g} and {high:g} kg/m³ (foam to osmium; got "
+                f"{density_kg_m3:g})")
+    return None
+
+
+def check_head_mass(mass_kg: float, what: str) -> str | None:
+    """Why ``mass_kg`` is not a clubhead's mass, or None."""
+    low, high = HEAD_MASS_RANGE_KG
+    if not low < mass_kg <= high:
+        return (f"{what} must be in ({low * 1e3:g}, {high * 1e3:g}] g (the heaviest clubheads "
+                f"weigh 300–450 g; got {mass_kg * 1e3:g} g)")
+    return None
 
 
 @dataclass(frozen=True)

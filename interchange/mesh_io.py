@@ -16,10 +16,33 @@ import numpy as np
 from interchange.atomic_io import atomic_write_bytes
 from interchange.errors import InterchangeError
 
-__all__ = ["MESH_SUFFIXES", "read_mesh", "obj_bytes", "write_obj"]
+__all__ = ["MESH_SUFFIXES", "read_mesh", "obj_bytes", "write_obj", "MAX_MESH_BYTES"]
 
 #: File suffixes read by :func:`read_mesh`.
 MESH_SUFFIXES = (".stl", ".obj", ".ply")
+#: Largest mesh file read (bytes): a clubhead's CAD export has 1e4–1e6 triangles (0.5–50 MB as
+#: binary STL); 1 GiB (20 million binary STL triangles) refuses runaway files before reading.
+MAX_MESH_BYTES = 1024 ** 3
+
+
+def _check_binary_stl(path: Path, size: int) -> None:
+    """Refuse a binary STL whose header's triangle count disagrees with its size (trimesh would
+    then fall back to reading it as text and report something unrelated to the file)."""
+    with path.open("rb") as stream:
+        head = stream.read(84)
+    looks_ascii = head[:5].lower() == b"solid" and b"\0" not in head[:80]
+    if len(head) < 84:
+        if looks_ascii:
+            return
+        raise InterchangeError(f"{path}: not an STL file ({size} bytes, shorter than a binary "
+                               "STL's 84-byte header and not ASCII STL)")
+    count = int(np.frombuffer(head[80:84], dtype="<u4")[0])
+    expected = 84 + 50 * count
+    if size == expected or looks_ascii:
+        return  # binary and consistent, or ASCII (which may also begin with "solid")
+    raise InterchangeError(f"{path}: binary STL header says {count} triangle(s), which need "
+                           f"{expected} bytes, but the file has {size} bytes (truncated or "
+                           "not an STL file)")
 
 
 def read_mesh(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
@@ -31,14 +54,23 @@ def read_mesh(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
                                f"expected one of {', '.join(MESH_SUFFIXES)}")
     if not path.is_file():
         raise InterchangeError(f"{path}: no such mesh file")
+    size = path.stat().st_size
+    if size > MAX_MESH_BYTES:
+        raise InterchangeError(f"{path}: {size / 2**20:.0f} MiB is larger than the "
+                               f"{MAX_MESH_BYTES / 2**20:.0f} MiB interchange reads as a mesh")
+    if suffix == ".stl":
+        _check_binary_stl(path, size)
     try:
         import trimesh
     except ImportError as exc:  # pragma: no cover - trimesh is a core dependency
         raise InterchangeError("reading meshes needs trimesh (pip install trimesh)") from exc
     try:
         loaded = trimesh.load(str(path), force="mesh", process=False)
+    except ImportError:  # trimesh's fallback for text it cannot parse needs optional modules
+        raise InterchangeError(f"{path}: cannot read mesh: not a valid {suffix[1:].upper()} "
+                               "file") from None
     except Exception as exc:  # trimesh raises many types for malformed files
-        raise InterchangeError(f"{path}: cannot read mesh: {exc}") from exc
+        raise InterchangeError(f"{path}: cannot read mesh: {exc}") from None
     vertices = np.asarray(getattr(loaded, "vertices", np.empty((0, 3))), dtype=np.float64)
     faces = np.asarray(getattr(loaded, "faces", np.empty((0, 3))))
     return vertices.reshape(-1, 3), faces.reshape(-1, 3).astype(np.intp)

@@ -13,6 +13,7 @@ import functools
 import json
 import math
 from importlib import resources
+from pathlib import Path
 from typing import Any, Callable
 
 import jsonschema
@@ -41,12 +42,23 @@ SCHEMA_FILES: dict[str, str] = {
 }
 
 
+def _schema_text(name: str) -> str:
+    """A schema file's text: from the installed package (``interchange.schemas``, where a wheel
+    puts the top-level ``schemas/`` directory) or, when ``interchange`` is imported from a
+    source tree (a checkout on ``sys.path``, e.g. ``python -m interchange`` run in the clone
+    after a non-editable install, which the checkout then shadows), from that tree's
+    ``schemas/`` beside the package."""
+    try:
+        return resources.files("interchange.schemas").joinpath(name).read_text(encoding="utf-8")
+    except ModuleNotFoundError:
+        source_tree = Path(__file__).resolve().parent.parent / "schemas"
+        return (source_tree / name).read_text(encoding="utf-8")
+
+
 @functools.cache
 def schema_for(wire_version: str) -> dict[str, Any]:
-    """The JSON Schema of a wire version, read from the installed package."""
-    name = SCHEMA_FILES[wire_version]
-    text = resources.files("interchange.schemas").joinpath(name).read_text(encoding="utf-8")
-    return json.loads(text)
+    """The JSON Schema of a wire version (see :func:`_schema_text` for where it is read)."""
+    return json.loads(_schema_text(SCHEMA_FILES[wire_version]))
 
 
 @functools.cache

@@ -81,7 +81,7 @@ def test_backends_lists_each_with_status(capsys):
     (["modal", EXAMPLE, "--clamp-mm", "-1"], 2, "--clamp-mm must be in"),
     (["modal", EXAMPLE, "--segments", "0"], 2, "--segments must be ≥ 1"),
     (["static", EXAMPLE, "--tip-force-n", "1,2"], 2, "three numbers"),
-    (["modal", EXAMPLE, "--backend", "nope"], 1, "installed:"),
+    (["modal", EXAMPLE, "--backend", "nope"], 2, "installed:"),  # a name: usage, as in conform
     (["static", EXAMPLE], 2, "give --tip-force-n"),
 ])
 def test_bad_options(capsys, argv, status, fragment):

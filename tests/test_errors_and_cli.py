@@ -12,7 +12,9 @@ import pytest
 
 from interchange import atomic_io, wire
 from interchange.cli import main
-from interchange.errors import DocumentError, JsonSyntaxError, UnknownWireVersionError
+from conformance.budgets import load_budgets
+from interchange.errors import (DocumentError, InterchangeError, JsonSyntaxError,
+                                UnknownWireVersionError)
 from tests.conftest import set_at
 
 GOLDEN = Path(__file__).parent / "golden"
@@ -198,3 +200,135 @@ def test_invalid_utf8_reports_line_and_column(tmp_path):
         wire.load(path)
     assert (info.value.line, info.value.column) == (2, 15)  # the 'é' after '  "name": "caf'
     assert "not valid UTF-8" in str(info.value)
+
+
+# ------------------------------------------------------------------ hostile and absurd input
+
+def test_deep_nesting_is_refused_with_a_message(tmp_path, capsys):
+    deep = tmp_path / "deep.json"
+    deep.write_text("[" * 100_000 + "]" * 100_000, encoding="utf-8")
+    assert main(["validate", str(deep)]) == 1
+    out = capsys.readouterr().out
+    assert "nested deeper than 64 levels" in out
+    nested = '{"wire_version": "golf-club/fitting-document/v1", "extensions": ' \
+             + "[" * 70 + "]" * 70 + "}"
+    path = _write(tmp_path, "nested.json", nested)
+    with pytest.raises(DocumentError, match="nest at most 64 levels deep") as info:
+        wire.load(path)
+    assert info.value.pointer.startswith("/extensions/0/0/0")
+
+
+def test_a_file_too_large_to_be_a_document_is_refused_before_reading(tmp_path, capsys):
+    huge = tmp_path / "huge.json"
+    with huge.open("wb") as stream:  # sparse: takes no disk
+        stream.truncate(300 * 1024 * 1024)
+    assert main(["canonicalize", str(huge)]) == 1
+    assert "larger than the 256 MiB" in capsys.readouterr().err
+    budgets = tmp_path / "huge.toml"
+    with budgets.open("wb") as stream:
+        stream.truncate(300 * 1024 * 1024)
+    with pytest.raises(InterchangeError, match="larger than the 256 MiB"):
+        load_budgets(budgets)
+
+
+@pytest.mark.parametrize("pointer, value, bound", [
+    ("/head/mass_grams", 1e308, "≤ 1000"),
+    ("/head/volume_cc", 5000.0, "≤ 1000"),
+    ("/head/cg_offset_hosel_mm/y_heel_toe", -900.0, "≥ -200"),
+    ("/head/inertia_tensor_cg_g_cm2/Ixx_sole_crown", 1e9, "≤ 100000"),
+    ("/shaft/total_length_mm", 1e12, "≤ 1500"),
+    ("/shaft/ei_profile_samples/0/ei_nm2", 1e7, "≤ 10000"),
+    ("/grip/mass_grams", 5000.0, "≤ 500"),
+])
+def test_absurd_values_are_invalid_with_the_bound(fitting_example, tmp_path, pointer, value,
+                                                  bound):
+    path = _write(tmp_path, "absurd.json", set_at(fitting_example, pointer, value))
+    with pytest.raises(DocumentError) as info:
+        wire.load(path)
+    assert pointer in [v.pointer for v in info.value.violations]
+    assert bound in str(info.value)
+
+
+def test_a_binary_stl_whose_header_overstates_its_triangles(tmp_path, capsys):
+    path = tmp_path / "short.stl"
+    path.write_bytes(b"\0" * 80 + (1000).to_bytes(4, "little") + b"\0" * 500)
+    assert main(["inertia", str(path), "--units", "mm", "--density", "4430"]) == 1
+    err = capsys.readouterr().err
+    assert "header says 1000 triangle(s), which need 50084 bytes, but the file has 584" in err
+    assert "charset_normalizer" not in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("argv", [
+    ["--face-normal", "-y", "--up", "+z"],   # as the help writes it
+    ["--face-normal=-y", "--up", "z"],       # 'z' means +z
+    ["--face-normal", "0,-1,0", "--up", "0,0,1"],
+])
+def test_axes_can_be_typed_as_the_help_shows(tmp_path, capsys, argv):
+    from tests.meshes import box
+    from interchange.mesh_io import write_obj
+
+    v, f = box(100, 80, 40)
+    write_obj(tmp_path / "box.obj", v, f)
+    assert main(["inertia", str(tmp_path / "box.obj"), "--units", "mm", "--density", "1000",
+                 *argv, "--format", "json"]) == 0
+    frame = json.loads(capsys.readouterr().out)["head_frame"]
+    assert frame["face_normal_in_mesh"] == [0.0, -1.0, 0.0]
+
+
+def test_a_bad_axis_names_the_option_and_the_forms(tmp_path, capsys):
+    from tests.meshes import box
+    from interchange.mesh_io import write_obj
+
+    v, f = box(100, 80, 40)
+    write_obj(tmp_path / "box.obj", v, f)
+    assert main(["inertia", str(tmp_path / "box.obj"), "--units", "mm", "--density", "1000",
+                 "--up", "sideways"]) == 2
+    err = capsys.readouterr().err
+    assert "--up must be an axis (+x, -x, +y, -y, +z, -z, or x, y, z) or three numbers" in err
+    assert "could not convert" not in err
+
+
+# ------------------------------------------------------------------ one exit-code rule
+
+EXAMPLE_DOC = str(Path(__file__).resolve().parent.parent / "interchange" / "examples"
+                  / "fitting-document.json")
+
+
+@pytest.mark.parametrize("argv, status", [
+    # 1: a file the command reads is missing, unreadable or invalid
+    (["validate", "/nonexistent/doc.json"], 1),
+    (["canonicalize", "/nonexistent/doc.json"], 1),
+    (["modal", "/nonexistent/doc.json"], 1),
+    (["inertia", "/nonexistent/head.stl", "--units", "mm", "--density", "4430"], 1),
+    (["archive", "info", "/nonexistent/run.mcap"], 1),
+    (["conform", "--budgets", "/nonexistent/budgets.toml"], 1),
+    # 2: the command line names something unknown or gives a value out of range
+    (["modal", EXAMPLE_DOC, "--backend", "nope"], 2),
+    (["static", EXAMPLE_DOC, "--backend", "nope", "--tip-force-n", "1,0,0"], 2),
+    (["conform", "--backends", "nope"], 2),
+    (["schema", "nope"], 2),
+    (["modal", EXAMPLE_DOC, "--segments", "0"], 2),
+])
+def test_the_same_mistake_gets_the_same_exit_status(capsys, argv, status):
+    from backends.base import available_backends
+
+    if argv[0] == "conform" and "--budgets" in argv and not available_backends():
+        pytest.skip("conform checks its engines before reading the budgets")
+    assert main(argv) == status
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def test_the_version_lists_every_core_dependency(capsys):
+    assert main(["version", "--format", "json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    for name in ("numpy", "scipy", "jsonschema", "trimesh", "mcap"):
+        assert info[name], name
+    assert set(info["engines"]) == {"mujoco", "drake", "dart", "pybullet", "opensim"}
+
+
+def test_top_level_help_describes_every_job(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    text = capsys.readouterr().out
+    for word in ("conform", "inertia", "modal", "exit status", "2 a usage error"):
+        assert word in text

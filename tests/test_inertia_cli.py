@@ -71,9 +71,15 @@ def test_same_inputs_same_bytes(capsys, block_obj):
     (["--density", "1000"], 2, "--units mm|m|in"),
     (["--units", "mm"], 2, "give the density"),
     (["--units", "mm", "--density", "1000", "--material", "steel"], 2, "not both"),
-    (["--units", "mm", "--density", "-3"], 2, "must be > 0"),
+    (["--units", "mm", "--density", "-3"], 2, "between 10 and 25000 kg/m³"),
+    (["--units", "mm", "--density", "inf"], 2, "between 10 and 25000 kg/m³"),
+    (["--units", "mm", "--density", "nan"], 2, "between 10 and 25000 kg/m³"),
+    (["--units", "mm", "--density", "1e-300"], 2, "between 10 and 25000 kg/m³"),
+    (["--units", "mm", "--target-mass-g", "inf"], 2, "--target-mass-g must be in (0, 1000] g"),
+    (["--units", "mm", "--target-mass-g", "1e308"], 2, "--target-mass-g must be in (0, 1000] g"),
+    (["--units", "mm", "--target-mass-g", "-5"], 2, "--target-mass-g must be in (0, 1000] g"),
     (["--units", "mm", "--density", "1000", "--hosel", "1,2"], 2, "three numbers"),
-    (["--units", "mm", "--density", "1", "--face-normal", "+x", "--up", "+x"], 2,
+    (["--units", "mm", "--density", "1000", "--face-normal", "+x", "--up", "+x"], 2,
      "perpendicular"),
     (["--units", "mm", "--density", "1000", "--target-mass-g", "100"], 2, "drop --density"),
 ])
@@ -87,14 +93,14 @@ def test_bad_meshes_exit_1_with_the_defect(capsys, tmp_path):
     v, f = box(100, 80, 40)
     write_obj(tmp_path / "open.obj", v, f[:-2])
     write_obj(tmp_path / "inward.obj", v, f[:, ::-1])
-    assert main(["inertia", str(tmp_path / "open.obj"), "--units", "mm", "--density", "1"]) == 1
+    assert main(["inertia", str(tmp_path / "open.obj"), "--units", "mm", "--density", "1000"]) == 1
     assert "open.obj: not watertight: " in capsys.readouterr().err
-    assert main(["inertia", str(tmp_path / "inward.obj"), "--units", "mm", "--density", "1"]) == 1
+    assert main(["inertia", str(tmp_path / "inward.obj"), "--units", "mm", "--density", "1000"]) == 1
     assert "inward normals" in capsys.readouterr().err
-    out = _run_json(capsys, str(tmp_path / "inward.obj"), "--units", "mm", "--density", "1",
+    out = _run_json(capsys, str(tmp_path / "inward.obj"), "--units", "mm", "--density", "1000",
                     "--flip")
     assert out["volume_m3"] > 0 and out["parts"][0]["flipped"] is True
-    assert main(["inertia", str(tmp_path / "missing.stl"), "--units", "mm", "--density", "1"]) == 1
+    assert main(["inertia", str(tmp_path / "missing.stl"), "--units", "mm", "--density", "1000"]) == 1
     assert "no such mesh file" in capsys.readouterr().err
     (tmp_path / "head.step").write_text("x")
     assert main(["inertia", str(tmp_path / "head.step"), "--units", "mm"]) == 2
@@ -156,7 +162,7 @@ def test_no_traceback_from_a_subprocess(tmp_path):
     v, f = box(100, 80, 40)
     write_obj(tmp_path / "open.obj", v, f[:-1])
     proc = subprocess.run([sys.executable, "-m", "interchange", "inertia",
-                           str(tmp_path / "open.obj"), "--units", "mm", "--density", "1"],
+                           str(tmp_path / "open.obj"), "--units", "mm", "--density", "1000"],
                           capture_output=True, text=True)
     assert proc.returncode == 1 and "Traceback" not in proc.stderr
     assert "not watertight" in proc.stderr

@@ -7,7 +7,7 @@ import pytest
 
 from interchange import wire
 from interchange.errors import DocumentError
-from interchange.validation import schema_for
+from interchange.validation import SCHEMA_FILES, schema_for
 from tests.conftest import delete_at, example_json, set_at
 
 FD, DT, FR = ("golf-club/fitting-document/v1", "swing-sim/delivery-trajectory/v1",
@@ -196,7 +196,8 @@ def test_invalid_mutation_is_reported_at_its_pointer(version, edit, pointer):
 
 
 def test_every_description_states_a_unit_or_meaning():
-    """Every leaf property of every schema has a description."""
+    """Every property of every schema the project owns has a description (Foxglove's
+    FrameTransform schema is Foxglove's, kept as published)."""
     def walk(node, where):
         if isinstance(node, dict):
             if "properties" in node:
@@ -205,7 +206,9 @@ def test_every_description_states_a_unit_or_meaning():
                     walk(child, f"{where}/{key}")
             if "items" in node:
                 walk(node["items"], f"{where}/items")
-    for version in (FD, DT, FR):
+    owned = [v for v in SCHEMA_FILES if not v.startswith("foxglove.")]
+    assert len(owned) == 8
+    for version in owned:
         walk(schema_for(version), version)
 
 

@@ -15,10 +15,30 @@ from interchange.errors import InterchangeError, UsageError
 __all__ = ["main", "build_parser"]
 
 
+#: Options whose values may begin with '-' (an axis such as -y, or -1,0,0), which argparse
+#: would otherwise take for an option: ``--face-normal -y`` is read as ``--face-normal=-y``.
+_SIGNED_VALUE_OPTIONS = ("--face-normal", "--up", "--hosel", "--tip-force-n", "--tip-torque-nm")
+
+
+def _join_signed_values(argv: Sequence[str]) -> list[str]:
+    out: list[str] = []
+    args = list(argv)
+    i = 0
+    while i < len(args):
+        if (args[i] in _SIGNED_VALUE_OPTIONS and i + 1 < len(args)
+                and args[i + 1].startswith("-") and not args[i + 1].startswith("--")):
+            out.append(f"{args[i]}={args[i + 1]}")
+            i += 2
+            continue
+        out.append(args[i])
+        i += 1
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_join_signed_values(sys.argv[1:] if argv is None else argv))
     try:
         return int(args.handler(args))
     except UsageError as exc:

@@ -136,15 +136,24 @@ def _dist_version(name: str) -> str | None:
         return None
 
 
+#: The core dependencies ``interchange version`` reports (pyproject.toml), then the engines.
+_CORE = ("numpy", "scipy", "jsonschema", "trimesh", "mcap")
+_ENGINES = {"mujoco": "mujoco", "drake": "drake", "dart": "dartpy", "pybullet": "pybullet",
+            "opensim": "opensim"}
+
+
 def cmd_version(args: argparse.Namespace) -> int:
-    info = {"interchange": __version__, "python": platform.python_version(),
-            "numpy": _dist_version("numpy"), "jsonschema": _dist_version("jsonschema"),
-            "wire_versions": list(wire.SUPPORTED_VERSIONS)}
+    info: dict[str, Any] = {"interchange": __version__, "python": platform.python_version()}
+    info.update({name: _dist_version(name) for name in _CORE})
+    info["engines"] = {name: _dist_version(dist) for name, dist in _ENGINES.items()}
+    info["wire_versions"] = list(wire.SUPPORTED_VERSIONS)
     if args.format == "json":
         _emit_json(info)
     else:
         print(f"interchange {__version__}")
-        for key in ("python", "numpy", "jsonschema"):
-            print(f"  {key} {info[key]}")
+        for key in ("python", *_CORE):
+            print(f"  {key} {info[key] or 'not installed'}")
+        print("  engines: " + ", ".join(f"{k} {v or 'not installed'}"
+                                        for k, v in info["engines"].items()))
         print("  wire versions: " + ", ".join(info["wire_versions"]))
     return 0

@@ -18,7 +18,7 @@ from interchange.head_assembly import HeadResult, evaluate, head_rotation_from_m
 from interchange.head_document import head_fields, update_document
 from interchange.head_manifest import (LENGTH_UNITS, HeadFrameSpec, Manifest, axes_from_option,
                                        load_manifest, single_mesh_manifest)
-from interchange.materials import MATERIALS
+from interchange.materials import MATERIALS, check_density, check_head_mass
 from interchange.mesh_io import MESH_SUFFIXES
 from interchange.models.fitting_document import FittingDocument
 
@@ -91,8 +91,9 @@ def _manifest_from_args(args: argparse.Namespace) -> Manifest:
                              "--target-mass-g to solve for it")
         if density is not None and args.target_mass_g is not None:
             raise UsageError("--target-mass-g solves for the density; drop --density/--material")
-        if density is not None and not density > 0:
-            raise UsageError(f"--density must be > 0 (got {density:g})")
+        problem = check_density(density, "--density") if density is not None else None
+        if problem:
+            raise UsageError(problem)
         manifest = single_mesh_manifest(path, args.units, density, HeadFrameSpec())
     else:
         raise UsageError(f"{path}: expected a mesh ({', '.join(MESH_SUFFIXES)}) or a manifest "
@@ -176,9 +177,10 @@ def cmd_inertia(args: argparse.Namespace) -> int:
     manifest = _manifest_from_args(args)
     target = None
     if args.target_mass_g is not None:
-        if not args.target_mass_g > 0:
-            raise UsageError(f"--target-mass-g must be > 0 (got {args.target_mass_g:g})")
         target = args.target_mass_g / 1e3
+        problem = check_head_mass(target, "--target-mass-g")
+        if problem:
+            raise UsageError(problem)
     result = evaluate(manifest, target_mass_kg=target, flip=args.flip)
     for warning in result.warnings:
         print(f"interchange: warning: {warning}", file=sys.stderr)

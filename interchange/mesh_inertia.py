@@ -1,12 +1,12 @@
 """Exact mass properties of a closed triangle mesh (divergence theorem, float64, vectorised).
 
 Each triangle (a, b, c), taken with a local origin o, spans the tetrahedron (o, a, b, c) with
-signed volume det/6, det = a · (b × c) (ERRATA 2: the article's 1/3 is wrong). Summing over the
+signed volume det/6, det = a · (b × c) (departure D2: the article's 1/3 is wrong). Summing over the
 faces of a closed, outward-wound mesh gives exact polyhedral integrals (Mirtich 1996; Eberly,
 "Polyhedral Mass Properties", 2002; Tonon, J. Math. Stat. 1 (2004) 8–11):
 
     V        = Σ det / 6
-    ∫ x dV   = Σ det (a + b + c) / 24                 (ERRATA 3: CG = that / V, not 1/(4V))
+    ∫ x dV   = Σ det (a + b + c) / 24                 (departure D3: CG = that / V, not 1/(4V))
     ∫ x xᵀ dV = Σ det [a aᵀ + b bᵀ + c cᵀ + s sᵀ] / 120,   s = a + b + c
 
 Vertices are first translated to a local origin (their mean) so that a mesh far from the world

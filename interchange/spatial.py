@@ -4,13 +4,13 @@ Read with docs/conventions.md, which states the same conventions with figures an
 
 * World frame W: Z up, Y along the target line, X to the right (right-handed).
 * Twists are (ω, v): ω in world coordinates, v the velocity of a *named* reference point in
-  world coordinates. Moving the reference point: ``v_B = v_A + ω × r_{B/A}`` (ERRATA 1: the
+  world coordinates. Moving the reference point: ``v_B = v_A + ω × r_{B/A}`` (departure D1: the
   article's printed adjoint has the wrong sign).
 * Rotations are proper (det = +1). Quaternions are (w, x, y, z), unit, and canonical in the
   hemisphere w > 0 (ties broken by the first non-zero of x, y, z being positive).
 * Head frame H (right-handed, origin at the CG): x along the horizontal projection of the face
   normal (toward the target at address), z up (toward the crown), y = z × x. So y points to the
-  heel of a right-handed club and to the toe of a left-handed one (ERRATA 5). The document's
+  heel of a right-handed club and to the toe of a left-handed one (departure D5). The document's
   components are the same for both hands (y toward the toe); :func:`document_vector_to_head`
   and :func:`document_inertia_to_head` map them.
 * Shaft butt frame B (and tip frame T, equal to B when the shaft is straight): z along the
@@ -68,7 +68,7 @@ def shift_twist(omega: ArrayLike, v_a: ArrayLike, r_b_from_a: ArrayLike) -> np.n
 
 
 def twist_shift_matrix(r_b_from_a: ArrayLike) -> np.ndarray:
-    """6×6 map of (ω, v_A) to (ω, v_B): ``[[I, 0], [−[r_{B/A}]×, I]]`` (ERRATA 1)."""
+    """6×6 map of (ω, v_A) to (ω, v_B): ``[[I, 0], [−[r_{B/A}]×, I]]`` (departure D1)."""
     m = np.eye(6)
     m[3:, :3] = -skew(r_b_from_a)
     return m

@@ -14,7 +14,7 @@ from tests.meshes import box, box_inertia, icosphere, prism, prism_inertia, tetr
 
 
 def test_box_closed_form():
-    # ERRATA 2/3: a 1 × 2 × 3 box has volume 6 (not 12) and its centre where it is.
+    # departures D2/D3: a 1 × 2 × 3 box has volume 6 (not 12) and its centre where it is.
     v, f = box(1.0, 2.0, 3.0)
     p = mesh_mass_properties(v + [0.5, 1.0, 1.5], f, density_kg_m3=2.0)
     assert p.volume_m3 == pytest.approx(6.0, rel=1e-15)

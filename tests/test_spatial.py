@@ -21,7 +21,7 @@ hand = st.sampled_from(["right", "left"])
 
 
 def test_errata_1_twist_shift_example():
-    # ERRATA 1: ω = (0, 0, 1) rad/s, r_{B/A} = (1, 0, 0) m must give v_B − v_A = (0, 1, 0) m/s.
+    # departure D1: ω = (0, 0, 1) rad/s, r_{B/A} = (1, 0, 0) m must give v_B − v_A = (0, 1, 0) m/s.
     v_b = sp.shift_twist((0, 0, 1), (0, 0, 0), (1, 0, 0))
     np.testing.assert_array_equal(v_b, [0.0, 1.0, 0.0])
     np.testing.assert_allclose(sp.twist_shift_matrix((1, 0, 0)) @ [0, 0, 1, 0, 0, 0],
@@ -111,7 +111,7 @@ def test_mirror_is_an_involution(v, q, products):
     i = np.array([[a, d, e], [d, b, f], [e, f, c]])
     m = sp.mirror_inertia(i)
     np.testing.assert_array_equal(sp.mirror_inertia(m), i)
-    # Mirroring flips Ixy and Iyz, keeps Ixz and the moments (ERRATA 5).
+    # Mirroring flips Ixy and Iyz, keeps Ixz and the moments (departure D5).
     np.testing.assert_array_equal(m, [[a, -d, e], [-d, b, -f], [e, -f, c]])
 
 

@@ -25,9 +25,10 @@ from interchange.spatial import RigidTransform, ShaftDeflection, cross3, shaft_d
 __all__ = ["NumericalSettings", "Plant", "Backend", "BackendUnavailableError",
            "SimulationError", "REGISTRY", "available_backends", "get_backend", "backend_status",
            "head_twist_at_face_centre", "face_centre_velocity", "skipped_backends",
-           "deflection_of", "head_pose_of", "head_pose_from_tip", "momentum_of_bodies", "step_until_at_rest",
-           "SETTLE_DAMPING_ALPHA_S", "check_fits", "declared_settings", "refuse_grip_load_when_clamped",
-           "FIRST_ORDER_IMPLICIT", "NO_NUMERICAL_DAMPING", "quiet_stderr"]
+           "deflection_of", "head_pose_of", "head_pose_from_tip", "momentum_of_bodies",
+           "step_until_at_rest", "SETTLE_DAMPING_ALPHA_S", "check_fits", "declared_settings",
+           "refuse_grip_load_when_clamped", "FIRST_ORDER_IMPLICIT", "NO_NUMERICAL_DAMPING",
+           "quiet_stderr"]
 
 
 class BackendUnavailableError(UsageError):
@@ -63,7 +64,7 @@ class NumericalSettings:
 
     def __post_init__(self) -> None:
         if self.numerical_damping not in (FIRST_ORDER_IMPLICIT, NO_NUMERICAL_DAMPING):
-            raise ValueError(f"unknown numerical_damping {self.numerical_damping!r}")
+            raise ModelError(f"unknown numerical_damping {self.numerical_damping!r}")
 
     def step_damping_ratio(self, omega_rad_s: float) -> float:
         """The damping ratio the step adds to a mode of angular frequency ``omega_rad_s``."""
@@ -155,8 +156,9 @@ def refuse_grip_load_when_clamped(rig: Rig) -> None:
 
 @contextmanager
 def quiet_stderr():
-    """Silence what C code writes to file descriptor 2 (an engine's banner on import), keeping
-    Python's ``sys.stderr`` working; nothing the project reports goes through it meanwhile."""
+    """Silence everything written to file descriptor 2 meanwhile (an engine's banner printed by
+    C code on import); ``sys.stderr`` writes to the same descriptor, so it is silenced too,
+    which is why only an import is wrapped."""
     try:
         sys.stderr.flush()
         saved = os.dup(2)

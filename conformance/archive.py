@@ -40,6 +40,7 @@ from interchange import canonical_json, wire
 from interchange._version import __version__
 from interchange.atomic_io import give_target_mode
 from interchange.errors import InterchangeError
+from interchange.jsonio import parse_json
 from interchange.spatial import matrices_to_quats
 from interchange.validation import schema_for
 
@@ -247,7 +248,7 @@ def export_trajectory(path: str | Path, scenario: str, backend: str) -> bytes:
 
     def first(reader) -> Any:
         for _schema, _channel, message in reader.iter_messages(topics=[topic]):
-            return json.loads(message.data.decode("utf-8"))
+            return parse_json(message.data.decode("utf-8"), f"{path}:{topic}")
         return None
 
     data = _read(path, first)

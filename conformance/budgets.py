@@ -31,14 +31,14 @@ from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from interchange.errors import DocumentError, Violation
+from interchange.errors import DocumentError, InterchangeError, Violation
 from interchange.jsonio import read_toml_file
 from interchange.validation import schema_violations
 
 if TYPE_CHECKING:
     from conformance.runner import Verdict
 
-__all__ = ["Budget", "BudgetEntry", "Budgets", "EntryUse", "load_budgets",
+__all__ = ["Budget", "BudgetEntry", "Budgets", "EntryUse", "AmbiguousBudgetError", "load_budgets",
            "default_budgets_path", "budget_usage", "BUDGETS_VERSION"]
 
 BUDGETS_VERSION = "interchange/conformance-budgets/v1"
@@ -65,11 +65,6 @@ class Budget:
     def abs(self) -> float:
         return self.value if self.kind == "abs" else 0.0
 
-    @property
-    def factor(self) -> float:
-        """Budget over measured error: how much room the entry leaves."""
-        return self.value / self.measured
-
 
 @dataclass(frozen=True)
 class BudgetEntry:
@@ -85,6 +80,10 @@ class BudgetEntry:
         return f"{self.scenario}/{self.quantity}/{pair}/{self.against}"
 
 
+class AmbiguousBudgetError(InterchangeError):
+    """Two budget entries apply to one comparison with the same specificity."""
+
+
 class Budgets:
     """Lookup of the budget that applies to one comparison."""
 
@@ -93,7 +92,10 @@ class Budgets:
 
     def find(self, scenario: str, quantity: str, backends: tuple[str, ...],
              against: str) -> Budget | None:
-        best, best_rank = None, -1
+        """The most specific matching entry's budget, None when none matches; two different
+        entries equally specific (e.g. one naming each engine of a pair) are ambiguous and
+        raise :class:`AmbiguousBudgetError` rather than let file order decide."""
+        best, best_rank, tied = None, -1, None
         for e in self.entries:
             if e.against != against:
                 continue
@@ -104,7 +106,13 @@ class Budgets:
                 continue
             rank = 8 * (e.scenario != "*") + 2 * len(named) + (e.quantity != "*")
             if rank > best_rank:
-                best, best_rank = e.budget, rank
+                best, best_rank, tied = e.budget, rank, None
+            elif rank == best_rank:
+                tied = e.budget
+        if tied is not None:
+            raise AmbiguousBudgetError(f"{self.source}: {best.pointer} and {tied.pointer} both "
+                                       "apply, equally specific; add an entry for the pair "
+                                       "(backend and versus) or make one more specific")
         return best
 
 
@@ -116,7 +124,8 @@ def _entry_problems(i: int, item: dict[str, Any], max_factor: float) -> list[Vio
     at = f"/budget/{i}"
     problems = []
     versus = item.get("versus", "*")
-    if versus != "*" and (item["against"] != "backend" or item.get("backend", "*") in ("*", versus)):
+    if versus != "*" and (item["against"] != "backend"
+                          or item.get("backend", "*") in ("*", versus)):
         problems.append(Violation(f"{at}/versus", "'versus' names the second engine of a pair: "
                                   "it needs against = \"backend\" and a different, named backend",
                                   versus))

@@ -23,7 +23,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from backends.base import Plant
+from backends.base import NumericalSettings, Plant
 from interchange.club_model import ClubModel
 from interchange.errors import UsageError
 from interchange.spatial import cross3
@@ -51,6 +51,11 @@ class Defect:
     expected: tuple[Expectation, ...]
     model: Callable[[ClubModel], ClubModel] = _same_model
     plant: Callable[[Plant], Plant] = _same_plant
+    #: The defect needs a fixed-step backend ("one step" means nothing to a variable-step one).
+    fixed_step_only: bool = False
+
+    def applies_to(self, settings: NumericalSettings) -> bool:
+        return not (self.fixed_step_only and settings.variable_step)
 
 
 # ------------------------------------------------------------------------ model defects
@@ -203,8 +208,9 @@ DEFECTS: dict[str, Defect] = {d.name: d for d in (
            model=_segment_inertia_about_node),
     Defect("tip_load_at_head_cg", "tip force applied at the head CG, not the shaft tip point",
            (("static_tip_load", "twist", "oracle"),), plant=_TipLoadAtHeadCg),
-    Defect("stale_readings", "readings one step behind the state",
-           (("free_vibration", "omega", "backend"),), plant=_StaleReadings),
+    Defect("stale_readings", "readings one step behind the state (fixed-step backends)",
+           (("free_vibration", "omega", "backend"),), plant=_StaleReadings,
+           fixed_step_only=True),
     Defect("twist_sign_flip", "shaft twist reported with the wrong sign",
            (("static_tip_load", "twist", "oracle"), ("torsion_ring", "twist", "backend")),
            plant=_TwistSignFlipped),

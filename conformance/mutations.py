@@ -15,13 +15,15 @@ from dataclasses import dataclass
 
 from conformance.budgets import Budgets, load_budgets
 from conformance.defects import DEFECTS, Defect, Expectation
-from conformance.runner import RunOutput, Verdict, compare, describe_failure, run_one
+from backends.base import get_backend
+from conformance.runner import RunOutput, Verdict, compare, run_safely
 from conformance.scenario import Scenario, default_scenarios
 
 __all__ = ["MutationResult", "run_mutation", "mutation_table", "DEFAULT_PAIRS", "main"]
 
-#: (planted in, clean partner): the two fastest engines, each checked by the other.
-DEFAULT_PAIRS = (("mujoco", "dart"), ("dart", "mujoco"))
+#: (planted in, clean partner): the two fastest engines, each checked by the other, and OpenSim
+#: beside PyBullet (the two that resolve time; OpenSim is the faster of them).
+DEFAULT_PAIRS = (("mujoco", "dart"), ("dart", "mujoco"), ("opensim", "pybullet"))
 
 
 @dataclass(frozen=True)
@@ -29,8 +31,16 @@ class MutationResult:
     defect: Defect
     backend: str
     partner: str
-    #: Failed verdicts that involve the defective backend (against the oracle or the partner).
-    failing: tuple[Verdict, ...]
+    #: Every failed verdict of the run (those of the clean partner alone included: there must
+    #: be none).
+    all_failing: tuple[Verdict, ...]
+    #: False when the defect cannot be planted in this backend (stale readings need fixed steps).
+    applicable: bool = True
+
+    @property
+    def failing(self) -> tuple[Verdict, ...]:
+        """Failed verdicts that involve the defective backend (against the oracle or partner)."""
+        return tuple(v for v in self.all_failing if _involves(v, self.backend))
 
     def _matches(self, v: Verdict, expected: Expectation) -> bool:
         scenario, quantity, against = expected
@@ -46,7 +56,7 @@ class MutationResult:
 
     @property
     def caught(self) -> bool:
-        return not self.missing
+        return self.applicable and not self.missing
 
 
 def _involves(v: Verdict, backend: str) -> bool:
@@ -54,23 +64,25 @@ def _involves(v: Verdict, backend: str) -> bool:
 
 
 def run_mutation(defect: Defect, backend: str, partner: str, scenarios: list[Scenario],
-                 budgets: Budgets, clean: dict[tuple[str, str], RunOutput] | None = None
+                 budgets: Budgets, clean: dict[tuple[str, str], RunOutput | Verdict] | None = None
                  ) -> MutationResult:
     """Plant ``defect`` in ``backend``, compare with a clean ``partner`` (its runs cached in
     ``clean`` by (scenario, backend) when given) and the oracles."""
+    if not defect.applies_to(get_backend(backend).default_settings):
+        return MutationResult(defect, backend, partner, (), applicable=False)
     clean = {} if clean is None else clean
     failing: list[Verdict] = []
     for scenario in scenarios:
         key = (scenario.name, partner)
         if key not in clean:
-            clean[key] = run_one(scenario, partner, segment_poses=False)
-        try:
-            broken = run_one(scenario, backend, segment_poses=False, defect=defect)
-        except Exception as exc:
-            failing.append(Verdict.failed_run(scenario.name, backend, describe_failure(exc)))
-            continue
-        verdicts = compare(scenario, [broken, clean[key]], budgets)
-        failing += [v for v in verdicts if not v.passed and _involves(v, backend)]
+            clean[key] = run_safely(scenario, partner)
+        outputs = []
+        for run in (run_safely(scenario, backend, defect=defect), clean[key]):
+            if isinstance(run, Verdict):
+                failing.append(run)
+            else:
+                outputs.append(run)
+        failing += [v for v in compare(scenario, outputs, budgets) if not v.passed]
     return MutationResult(defect, backend, partner, tuple(failing))
 
 
@@ -80,7 +92,7 @@ def mutation_table(defects: list[Defect] | None = None,
     """Every defect planted in every pair's first backend."""
     scenarios = default_scenarios()
     budgets = budgets or load_budgets()
-    clean: dict[tuple[str, str], RunOutput] = {}
+    clean: dict[tuple[str, str], RunOutput | Verdict] = {}
     return [run_mutation(d, backend, partner, scenarios, budgets, clean)
             for d in (defects or list(DEFECTS.values())) for backend, partner in pairs]
 
@@ -97,6 +109,10 @@ def markdown(results: list[MutationResult]) -> str:
     lines = ["| defect | planted in (partner) | expected to fail: error/budget | failing "
              "comparisons | caught |", "|---|---|---|---|---|"]
     for r in results:
+        if not r.applicable:
+            lines.append(f"| `{r.defect.name}` | {r.backend} ({r.partner}) | not applicable: "
+                         f"{r.backend} chooses its own steps | - | n/a |")
+            continue
         expected = []
         for e in r.defect.expected:
             v = r.found(e)
@@ -119,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
     defects = ([DEFECTS[n] for n in args.defects.split(",")] if args.defects else None)
     results = mutation_table(defects, pairs)  # type: ignore[arg-type]
     sys.stdout.write(markdown(results))
-    return 0 if all(r.caught for r in results) else 1
+    return 0 if all(r.caught or not r.applicable for r in results) else 1
 
 
 if __name__ == "__main__":

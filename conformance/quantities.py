@@ -25,7 +25,7 @@ import numpy as np
 
 from interchange.errors import AnalysisError
 
-__all__ = ["Quantity", "QUANTITIES", "error_and_scale"]
+__all__ = ["Quantity", "QUANTITIES", "error_and_scale", "magnitude"]
 
 
 @dataclass(frozen=True)
@@ -76,26 +76,37 @@ def _rotation_angles(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.arctan2(sin, cos)
 
 
+def magnitude(kind: str, value) -> float:
+    """The scale a relative budget multiplies: |x| (scalar), ‖x‖ (vector), max_t |x| or ‖x‖
+    (series), max_t of the rotation angle (rotation series, relative to the rest pose)."""
+    x = np.asarray(value, float)
+    if kind == "scalar":
+        return abs(float(x))
+    if kind == "vector":
+        return float(np.linalg.norm(x))
+    if kind == "series":
+        return float(np.abs(x).max())
+    if kind == "vector_series":
+        return float(np.linalg.norm(x, axis=1).max())
+    if kind == "rotation_series":
+        return float(_rotation_angles(x, np.broadcast_to(np.eye(3), x.shape)).max())
+    raise AnalysisError(f"unknown quantity kind {kind!r}")
+
+
 def error_and_scale(kind: str, value, reference) -> tuple[float, float, float]:
     """(max-abs error, RMS error, reference scale) of ``value`` against ``reference``."""
     a, b = np.asarray(value, float), np.asarray(reference, float)
     if a.shape != b.shape:
         raise AnalysisError(f"shapes differ: {a.shape} vs {b.shape}")
-    if kind == "scalar":
-        e = abs(float(a - b))
-        return e, e, abs(float(b))
-    if kind == "vector":
-        e = float(np.linalg.norm(a - b))
-        return e, e, float(np.linalg.norm(b))
+    if kind in ("scalar", "vector"):
+        e = float(np.linalg.norm(np.atleast_1d(a - b)))
+        return e, e, magnitude(kind, b)
     if kind == "series":
         d = np.abs(a - b)
-        return float(d.max()), float(np.sqrt(np.mean(d * d))), float(np.abs(b).max())
-    if kind == "vector_series":
+    elif kind == "vector_series":
         d = np.linalg.norm(a - b, axis=1)
-        return (float(d.max()), float(np.sqrt(np.mean(d * d))),
-                float(np.linalg.norm(b, axis=1).max()))
-    if kind == "rotation_series":
+    elif kind == "rotation_series":
         d = _rotation_angles(a, b)
-        reach = _rotation_angles(b, np.broadcast_to(np.eye(3), b.shape))
-        return float(d.max()), float(np.sqrt(np.mean(d * d))), float(reach.max())
-    raise AnalysisError(f"unknown quantity kind {kind!r}")
+    else:
+        raise AnalysisError(f"unknown quantity kind {kind!r}")
+    return float(d.max()), float(np.sqrt(np.mean(d * d))), magnitude(kind, b)

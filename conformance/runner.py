@@ -26,7 +26,7 @@ from conformance.budgets import Budgets
 from conformance.defects import Defect
 from conformance.procedures import (decay_damping_ratio, drive, modal_response, release,
                                     static_response, zero_crossing_frequency_hz)
-from conformance.quantities import QUANTITIES, error_and_scale
+from conformance.quantities import QUANTITIES, error_and_scale, magnitude
 from conformance.scenario import Scenario
 from conformance.trajectory import Recording, resample
 from interchange.club_model import DEFAULT_DAMPING_ALPHA_S, ClubModel, build_club_model
@@ -36,7 +36,7 @@ from interchange.spatial import RigidTransform
 
 __all__ = ["RunOutput", "Verdict", "Unavailable", "SuiteRun", "run_one", "run_suite",
            "oracle_values", "compare", "scenario_settings", "rest_head_pose",
-           "planned_comparisons", "ORACLE_QUANTITIES", "describe_failure"]
+           "planned_comparisons", "ORACLE_QUANTITIES", "describe_failure", "run_safely"]
 
 
 @dataclass(frozen=True)
@@ -309,10 +309,16 @@ def _judge(scenario: Scenario, backend: str, reference: str, quantity: str, valu
                        None, False, reason)
     try:
         error, rms, scale = error_and_scale(q.kind, value, ref_value)
+        if against == "backend":  # symmetric: the verdict must not depend on --backends order
+            scale = max(scale, magnitude(q.kind, value))
     except Exception as exc:
         return Verdict(scenario.name, backend, reference, quantity, q.unit, None, None, None,
                        None, False, describe_failure(exc))
-    budget = budgets.find(scenario.name, quantity, backends, against)
+    try:
+        budget = budgets.find(scenario.name, quantity, backends, against)
+    except InterchangeError as exc:  # ambiguous entries: the budgets file must say which
+        return Verdict(scenario.name, backend, reference, quantity, q.unit, error, rms, scale,
+                       None, False, str(exc))
     if budget is None:
         return Verdict(scenario.name, backend, reference, quantity, q.unit, error, rms, scale,
                        None, False, f"no budget in {budgets.source} for this comparison")
@@ -364,6 +370,15 @@ def planned_comparisons(scenarios: list[Scenario], backends: int) -> int:
     return total
 
 
+def run_safely(scenario: Scenario, backend: str, segment_poses: bool = False,
+               defect: Defect | None = None) -> "RunOutput | Verdict":
+    """:func:`run_one`, or the failed ``(run)`` verdict of whatever it raised."""
+    try:
+        return run_one(scenario, backend, segment_poses=segment_poses, defect=defect)
+    except Exception as exc:
+        return Verdict.failed_run(scenario.name, backend, describe_failure(exc))
+
+
 @dataclass
 class SuiteRun:
     """What :func:`run_suite` produced: every verdict, every output, and the runs skipped
@@ -385,7 +400,7 @@ def run_suite(scenarios: list[Scenario], backends: list[str], budgets: Budgets, 
     suite = SuiteRun()
     defects = defects or {}
     for scenario in scenarios:
-        outputs = []
+        outputs, ran = [], 0
         for name in backends:
             if on_start is not None:
                 on_start(scenario, name)
@@ -393,17 +408,19 @@ def run_suite(scenarios: list[Scenario], backends: list[str], budgets: Budgets, 
                 suite.skipped.append(f"{scenario.name} skipped on {name}: the backend does not "
                                      f"declare the {scenario.procedure!r} capability")
                 continue
-            try:
-                out = run_one(scenario, name, segment_poses=segment_poses,
-                              defect=defects.get(name))
-            except Exception as exc:
-                suite.verdicts.append(Verdict.failed_run(scenario.name, name,
-                                                         describe_failure(exc)))
+            ran += 1
+            out = run_safely(scenario, name, segment_poses, defects.get(name))
+            if isinstance(out, Verdict):
+                suite.verdicts.append(out)
                 continue
             outputs.append(out)
             suite.outputs.append(out)
             if on_output is not None:
                 on_output(scenario, out)
+        if not ran:  # nothing passes by omission
+            suite.verdicts.append(Verdict.failed_run(
+                scenario.name, "-", f"no backend of this run declares the "
+                                    f"{scenario.procedure!r} capability"))
         found = compare(scenario, outputs, budgets)
         suite.verdicts.extend(found)
         if on_verdicts is not None:

@@ -32,9 +32,10 @@ _RIG_OF = {"static": {"cantilever"}, "modal": {"cantilever"},
 _PRODUCES = {
     "static": {"tip_displacement", "tip_rotation", "lead_lag", "droop", "twist"},
     "modal": {"bending_x_1", "bending_x_2", "bending_y_1", "bending_y_2", "torsion_1"},
-    "free_vibration": {"cg_displacement", "head_rotation", "omega", "velocity_cg", "velocity_face_centre",
-                       "lead_lag", "droop", "twist", "ring_bending_x", "ring_torsion",
-                       "ring_torsion_damping", "linear_momentum", "angular_momentum"},
+    "free_vibration": {"cg_displacement", "head_rotation", "omega", "velocity_cg",
+                       "velocity_face_centre", "lead_lag", "droop", "twist", "ring_bending_x",
+                       "ring_torsion", "ring_torsion_damping", "linear_momentum",
+                       "angular_momentum"},
     "driven": {"cg_displacement", "head_rotation", "omega", "velocity_cg", "velocity_face_centre",
                "lead_lag", "droop", "twist", "linear_momentum", "angular_momentum"},
 }
@@ -114,6 +115,10 @@ def _check(data: dict[str, Any]) -> list[Violation]:
     if procedure == "driven" and "grip_torque_rate_nm_s" not in data:
         problems.append(Violation("/grip_torque_rate_nm_s", "required by procedure 'driven'",
                                   None))
+    if "duration_s" in data and "sample_interval_s" in data \
+            and data["duration_s"] / data["sample_interval_s"] > 1e6:
+        problems.append(Violation("/sample_interval_s", "gives more than 1 000 000 samples over "
+                                  "duration_s", data["sample_interval_s"]))
     if "fixed_step_s" in data and "sample_interval_s" in data:
         ratio = data["sample_interval_s"] / data["fixed_step_s"]
         if abs(ratio - round(ratio)) > 1e-9 * ratio:

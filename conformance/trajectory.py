@@ -16,6 +16,7 @@ import numpy as np
 
 from backends.base import Plant, face_centre_velocity, head_pose_from_tip
 from interchange import wire
+from interchange.errors import AnalysisError
 from interchange.models.delivery_trajectory import DeliveryTrajectory
 from interchange.spatial import matrices_to_quats, matrix_to_quat, quat_to_matrix
 
@@ -105,7 +106,7 @@ def resample(rec: Recording, times_s: np.ndarray) -> Recording:
     if np.array_equal(times, src):
         return rec  # same grid: resampling is the identity (and costs nothing)
     if len(times) and (times[0] < src[0] - 1e-12 or times[-1] > src[-1] + 1e-12):
-        raise ValueError(f"resample: target times [{times[0]:g}, {times[-1]:g}] s leave the "
+        raise AnalysisError(f"resample: target times [{times[0]:g}, {times[-1]:g}] s leave the "
                          f"recorded span [{src[0]:g}, {src[-1]:g}] s (no extrapolation)")
     index = np.clip(np.searchsorted(src, times, side="right") - 1, 0, len(src) - 2)
     span = src[index + 1] - src[index]

@@ -43,9 +43,13 @@ from interchange.shaft_profile import ShaftProfile, club_linear_mass
 from interchange.spatial import head_in_tip_frame
 
 __all__ = ["RigidPart", "SpringJoint", "ClubModel", "build_club_model", "DEFAULT_SEGMENTS",
+           "MAX_SEGMENTS",
            "DEFAULT_DAMPING_ALPHA_S"]
 
 DEFAULT_SEGMENTS = 20
+#: The most segments accepted: the chain's error falls as 1/N² (−0.07 % in the first bending
+#: frequency at N = 20), so 200 is within 1e-5 of the continuum with 603 spring coordinates.
+MAX_SEGMENTS = 200
 #: Stiffness-proportional damping coefficient α (s): ζ = α ω / 2, i.e. 0.1 % in the first
 #: bending mode of a driver (ω ≈ 21 rad/s) and 0.7 % in torsion (≈ 135 rad/s), while the chain's
 #: artificial kHz modes are overdamped; ≥ dt/2 for every time step the backends declare.
@@ -134,8 +138,8 @@ def build_club_model(doc: FittingDocument, segments: int = DEFAULT_SEGMENTS,
                      root_m: float = 0.0,
                      damping_alpha_s: float = DEFAULT_DAMPING_ALPHA_S) -> ClubModel:
     """The lumped club of ``doc`` with ``segments`` flexible segments after ``root_m``."""
-    if segments < 1:
-        raise ModelError(f"segments must be ≥ 1 (got {segments})")
+    if not 1 <= segments <= MAX_SEGMENTS:
+        raise ModelError(f"segments must be in [1, {MAX_SEGMENTS}] (got {segments})")
     length = doc.shaft.total_length_m
     if not 0.0 <= root_m < length:
         raise ModelError(f"root (clamp) length must be in [0, {length * 1e3:g}) mm "

@@ -27,8 +27,8 @@ MAX_NESTING = 64
 MAX_DOCUMENT_BYTES = 256 * 1024 * 1024
 
 
-def check_file_size(path: Path, limit: int, what: str) -> None:
-    """Refuse a file larger than ``limit`` bytes before reading it."""
+def check_file_size(path: Path, limit: int, what: str) -> int:
+    """The file's size, or a refusal when it is larger than ``limit`` bytes (before reading)."""
     try:
         size = path.stat().st_size
     except OSError as exc:
@@ -36,6 +36,7 @@ def check_file_size(path: Path, limit: int, what: str) -> None:
     if size > limit:
         raise InterchangeError(f"{path}: {size / 2**20:.1f} MiB is larger than the "
                                f"{limit / 2**20:.0f} MiB interchange reads as a {what}")
+    return size
 
 
 def _deeper_than(value: Any, limit: int) -> str | None:

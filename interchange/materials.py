@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from interchange.errors import UsageError
+
 __all__ = ["Material", "MATERIALS", "material_density", "DENSITY_RANGE_KG_M3",
            "HEAD_MASS_RANGE_KG", "check_density", "check_head_mass"]
 
@@ -58,8 +60,9 @@ MATERIALS: dict[str, Material] = {m.name: m for m in (
 
 
 def material_density(name: str) -> float:
-    """Density of a built-in material, or KeyError listing the known names."""
+    """Density of a built-in material, or a :class:`UsageError` listing the known names."""
     try:
         return MATERIALS[name].density_kg_m3
     except KeyError:
-        raise KeyError(f"unknown material {name!r}; known: {', '.join(sorted(MATERIALS))}") from None
+        raise UsageError(f"unknown material {name!r}; known: "
+                         f"{', '.join(sorted(MATERIALS))}") from None

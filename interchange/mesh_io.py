@@ -15,6 +15,7 @@ import numpy as np
 
 from interchange.atomic_io import atomic_write_bytes
 from interchange.errors import InterchangeError
+from interchange.jsonio import check_file_size
 
 __all__ = ["MESH_SUFFIXES", "read_mesh", "obj_bytes", "write_obj", "MAX_MESH_BYTES"]
 
@@ -54,10 +55,7 @@ def read_mesh(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
                                f"expected one of {', '.join(MESH_SUFFIXES)}")
     if not path.is_file():
         raise InterchangeError(f"{path}: no such mesh file")
-    size = path.stat().st_size
-    if size > MAX_MESH_BYTES:
-        raise InterchangeError(f"{path}: {size / 2**20:.0f} MiB is larger than the "
-                               f"{MAX_MESH_BYTES / 2**20:.0f} MiB interchange reads as a mesh")
+    size = check_file_size(path, MAX_MESH_BYTES, "mesh")
     if suffix == ".stl":
         _check_binary_stl(path, size)
     try:

@@ -79,7 +79,7 @@ def test_backends_lists_each_with_status(capsys):
 
 @pytest.mark.parametrize("argv, status, fragment", [
     (["modal", EXAMPLE, "--clamp-mm", "-1"], 2, "--clamp-mm must be in"),
-    (["modal", EXAMPLE, "--segments", "0"], 2, "--segments must be ≥ 1"),
+    (["modal", EXAMPLE, "--segments", "0"], 2, "--segments must be in [1, 200]"),
     (["static", EXAMPLE, "--tip-force-n", "1,2"], 2, "three numbers"),
     (["modal", EXAMPLE, "--backend", "nope"], 2, "installed:"),  # a name: usage, as in conform
     (["static", EXAMPLE], 2, "give --tip-force-n"),

@@ -69,5 +69,7 @@ def test_bad_discretisations_are_refused():
     doc = _uniform()
     with pytest.raises(ModelError, match="segments"):
         build_club_model(doc, segments=0)
+    with pytest.raises(ModelError, match=r"segments must be in \[1, 200\]"):
+        build_club_model(doc, segments=10**6)
     with pytest.raises(ModelError, match="clamp"):
         build_club_model(doc, root_m=1.0)

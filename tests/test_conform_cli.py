@@ -318,3 +318,59 @@ def test_all_skips_unavailable_backends_with_the_reason(capsys, monkeypatch):
     assert main(["conform", "--backends", "absent"]) == 2
     err = capsys.readouterr().err
     assert "not installed" in err and 'pip install "interchange-golf[absent]"' in err
+
+
+def test_conform_help_lists_the_scenarios_and_defects(capsys):
+    from conformance.defects import DEFECTS
+    from conformance.scenario import scenario_names
+
+    with pytest.raises(SystemExit):
+        main(["conform", "--help"])
+    text = capsys.readouterr().out
+    assert "bundled scenarios: " + ", ".join(scenario_names()) in text
+    assert all(name in text for name in DEFECTS)
+
+
+def test_an_unbounded_ratio_is_null_in_json_not_a_traceback(tmp_path, capsys):
+    # A relative budget on a quantity whose oracle is 0 (a pure torque's linear momentum):
+    # every nonzero error is infinitely over it, and JSON has no infinity.
+    require_module("mujoco")
+    budgets = tmp_path / "rel.toml"
+    budgets.write_text('budgets_version = "interchange/conformance-budgets/v1"\nmax_factor = 10\n'
+                       '[[budget]]\nscenario = "*"\nquantity = "*"\nagainst = "oracle"\n'
+                       'rel = 0.5\nmeasured = 0.1\nreason = "relative on purpose (test)"\n',
+                       encoding="utf-8")
+    assert main(["conform", "--backends", "mujoco", "--scenarios", "driven_torque",
+                 "--budgets", str(budgets), "--format", "json"]) == 1
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err
+    out = json.loads(captured.out)
+    assert [v["quantity"] for v in out["verdicts"] if not v["pass"]] == ["linear_momentum"]
+    assert out["budget_usage"][0]["worst"] is None
+
+
+def test_a_defect_that_needs_fixed_steps_is_refused_on_a_variable_step_engine(capsys):
+    require_module("opensim")
+    assert main(["conform", "--backends", "opensim", "--plant-defect",
+                 "stale_readings@opensim"]) == 2
+    assert "needs a fixed-step backend" in capsys.readouterr().err
+
+
+def test_outputs_that_name_a_directory_are_refused_before_the_run(tmp_path, capsys):
+    require_module("mujoco")
+    for option in ("--junit", "--archive"):
+        assert main(["conform", "--backends", "mujoco", "--scenarios", "modes", option,
+                     str(tmp_path)]) == 2
+        assert "names a directory" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_scenario_no_backend_can_run_fails(monkeypatch, capsys):
+    require_module("mujoco")
+    backend = base.get_backend("mujoco")
+    monkeypatch.setattr(type(backend), "capabilities", frozenset({"static"}))
+    assert main(["conform", "--backends", "mujoco", "--scenarios", "modes",
+                 "--format", "json"]) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert [v["quantity"] for v in out["verdicts"]] == ["(run)"]
+    assert "no backend of this run declares the 'modal' capability" in out["verdicts"][0]["reason"]

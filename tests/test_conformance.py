@@ -15,7 +15,7 @@ from conformance.quantities import error_and_scale
 from conformance.runner import Verdict
 from conformance.scenario import default_scenarios, load_scenario, scenario_names
 from conformance.trajectory import Recording, resample, slerp, to_delivery_trajectory
-from interchange.errors import DocumentError, InterchangeError
+from interchange.errors import AnalysisError, DocumentError, InterchangeError
 from interchange.spatial import matrix_to_quat, quat_to_matrix, rot_z
 
 
@@ -162,7 +162,7 @@ def test_resample_identity_linear_and_slerp():
     for t, r in zip(target, out.rotation, strict=True):  # constant-rate rotation: slerp exact
         np.testing.assert_allclose(r, rot_z(2.0 * t), atol=1e-14)
     np.testing.assert_allclose(out.segment_rotations[:, 0], out.rotation, atol=1e-15)
-    with pytest.raises(ValueError, match="no extrapolation"):
+    with pytest.raises(AnalysisError, match="no extrapolation"):
         resample(rec, np.array([1.5]))
 
 
@@ -192,3 +192,36 @@ def test_junit_has_one_case_per_verdict_and_failures_with_reasons():
     assert len(cases) == 3 and root.get("failures") == "2"
     failure = cases[1].find("failure")
     assert "1 Hz > budget 0.04 Hz" in failure.get("message") and failure.text == "too far"
+
+
+def test_equally_specific_entries_are_ambiguous_not_decided_by_file_order(tmp_path):
+    from conformance.budgets import AmbiguousBudgetError
+
+    budgets = _budgets(tmp_path, _entry("ring", backend="pybullet", value=0.5),
+                       _entry("ring", backend="opensim", value=0.4))
+    assert budgets.find("ring", "twist", ("pybullet", "mujoco"), "backend").rel == 0.5
+    with pytest.raises(AmbiguousBudgetError, match="/budget/0 and /budget/1 both apply"):
+        budgets.find("ring", "twist", ("pybullet", "opensim"), "backend")
+
+
+def test_a_pairwise_verdict_does_not_depend_on_the_order_of_the_backends(tmp_path):
+    """Between two backends the relative budget's scale is the larger magnitude of the two."""
+    from backends.base import NumericalSettings
+    from conformance.runner import RunOutput, compare
+    from interchange.spatial import RigidTransform
+
+    scenario = default_scenarios(["modes"])[0]
+    settings = NumericalSettings("x", 1e-4, "x", "x")
+
+    def output(name, f):
+        values = {q: f for q in scenario.quantities}
+        return RunOutput("modes", name, "1", settings, values, None, RigidTransform.identity(),
+                         0.0, 0.0)
+
+    budgets = _budgets(tmp_path, _entry(value=0.1), _entry(against="oracle", value=0.9))
+    a, b = output("a", 10.0), output("b", 11.05)  # differ by 10.5 % of a, 9.5 % of b
+    forward = [v for v in compare(scenario, [a, b], budgets) if v.reference == "a"]
+    backward = [v for v in compare(scenario, [b, a], budgets) if v.reference == "b"]
+    assert [v.passed for v in forward] == [v.passed for v in backward] == [True] * 5
+    assert [v.budget for v in forward] == pytest.approx([v.budget for v in backward])
+    assert forward[0].scale == pytest.approx(11.05)

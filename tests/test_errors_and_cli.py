@@ -233,6 +233,9 @@ def test_a_file_too_large_to_be_a_document_is_refused_before_reading(tmp_path, c
 
 @pytest.mark.parametrize("pointer, value, bound", [
     ("/head/mass_grams", 1e308, "≤ 1000"),
+    ("/head/mass_grams", 1e-300, "≥ 1"),
+    ("/shaft/ei_profile_samples/0/ei_nm2", 1e-300, "≥ 0.1"),
+    ("/shaft/total_length_mm", 5.0, "≥ 100"),
     ("/head/volume_cc", 5000.0, "≤ 1000"),
     ("/head/cg_offset_hosel_mm/y_heel_toe", -900.0, "≥ -200"),
     ("/head/inertia_tensor_cg_g_cm2/Ixx_sole_crown", 1e9, "≤ 100000"),
@@ -308,6 +311,8 @@ EXAMPLE_DOC = str(Path(__file__).resolve().parent.parent / "interchange" / "exam
     (["conform", "--backends", "nope"], 2),
     (["schema", "nope"], 2),
     (["modal", EXAMPLE_DOC, "--segments", "0"], 2),
+    (["modal", EXAMPLE_DOC, "--segments", "1000000"], 2),
+    (["canonicalize", EXAMPLE_DOC, "-o", "/"], 2),  # an output that is a directory
 ])
 def test_the_same_mistake_gets_the_same_exit_status(capsys, argv, status):
     from backends.base import available_backends
@@ -332,3 +337,18 @@ def test_top_level_help_describes_every_job(capsys):
     text = capsys.readouterr().out
     for word in ("conform", "inertia", "modal", "exit status", "2 a usage error"):
         assert word in text
+
+
+def test_a_file_the_system_will_not_write_is_a_message_not_a_traceback(tmp_path, capsys,
+                                                                    monkeypatch):
+    import errno
+
+    def full(path, data):
+        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+
+    monkeypatch.setattr("interchange.cli.options.atomic_write_bytes", full)
+    target = tmp_path / "out.json"
+    assert main(["canonicalize", EXAMPLE_DOC, "-o", str(target)]) == 1
+    err = capsys.readouterr().err
+    assert f"{target}: No space left on device" in err and "Traceback" not in err
+    assert not target.exists()

@@ -95,12 +95,14 @@ def test_bad_meshes_exit_1_with_the_defect(capsys, tmp_path):
     write_obj(tmp_path / "inward.obj", v, f[:, ::-1])
     assert main(["inertia", str(tmp_path / "open.obj"), "--units", "mm", "--density", "1000"]) == 1
     assert "open.obj: not watertight: " in capsys.readouterr().err
-    assert main(["inertia", str(tmp_path / "inward.obj"), "--units", "mm", "--density", "1000"]) == 1
+    assert main(["inertia", str(tmp_path / "inward.obj"), "--units", "mm",
+                 "--density", "1000"]) == 1
     assert "inward normals" in capsys.readouterr().err
     out = _run_json(capsys, str(tmp_path / "inward.obj"), "--units", "mm", "--density", "1000",
                     "--flip")
     assert out["volume_m3"] > 0 and out["parts"][0]["flipped"] is True
-    assert main(["inertia", str(tmp_path / "missing.stl"), "--units", "mm", "--density", "1000"]) == 1
+    assert main(["inertia", str(tmp_path / "missing.stl"), "--units", "mm",
+                 "--density", "1000"]) == 1
     assert "no such mesh file" in capsys.readouterr().err
     (tmp_path / "head.step").write_text("x")
     assert main(["inertia", str(tmp_path / "head.step"), "--units", "mm"]) == 2

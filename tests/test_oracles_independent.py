@@ -85,14 +85,23 @@ def test_assembled_mass_is_the_shaft_plus_the_grip_by_quadrature():
     assert fe_kg == pytest.approx(shaft_kg + grip_kg, rel=1e-10)
 
 
-def test_polar_mass_is_that_of_the_stated_thin_tube():
-    """j(s) = λ(s) r(s)², r tapering linearly from 15.5 mm / 2 at the butt to 8.51 mm / 2 at
-    the tip (0.610 in and 0.335 in: the documented shaft diameters)."""
-    doc = wire.from_json(crafted_club(lam_g_m=(60.0, 40.0)))
-    profile = ShaftProfile.from_shaft(doc.shaft)
-    for s, lam in ((0.0, 0.060), (0.5, 0.050), (1.0, 0.040)):
-        radius = 0.5 * (0.0155 + s * (0.00851 - 0.0155))
-        assert profile.polar_mass_kg_m(s) == pytest.approx(lam * radius ** 2, rel=1e-14)
+def test_polar_mass_bounds_a_real_tube_integrated_as_a_mesh():
+    """j = λ r_o² (r_o = 15.5 mm / 2 at the butt, the documented 0.610 in) is the thin-wall
+    limit: a real tube of that outer diameter and a 0.6 mm wall, integrated exactly as a
+    256-sided mesh (interchange.mesh_inertia, tested on closed forms), has j = λ (r_o² + r_i²)/2,
+    so the model's j exceeds it by 2 r_o²/(r_o² + r_i²) − 1 = 8.1 %: an upper bound, as stated."""
+    import trimesh
+
+    from interchange.mesh_inertia import mesh_mass_properties
+
+    r_o, r_i, height, density = 0.00775, 0.00715, 0.01, 1600.0
+    tube = trimesh.creation.annulus(r_min=r_i, r_max=r_o, height=height, sections=256)
+    props = mesh_mass_properties(np.asarray(tube.vertices), np.asarray(tube.faces), density)
+    lam, j_tube = props.mass_kg / height, props.inertia_cg_kg_m2[2, 2] / height
+    doc = wire.from_json(crafted_club(lam_g_m=(lam * 1e3, lam * 1e3)))
+    j_model = ShaftProfile.from_shaft(doc.shaft).polar_mass_kg_m(0.0)
+    assert j_model / j_tube == pytest.approx(2 * r_o ** 2 / (r_o ** 2 + r_i ** 2), rel=2e-4)
+    assert j_model > j_tube
 
 
 def test_head_tip_body_by_hand_for_a_right_handed_60_degree_lie():

@@ -1,7 +1,8 @@
 """The ``interchange`` command: ``main(argv=None)`` dispatches to the command handlers.
 
 User mistakes (bad documents, bad options) print a message and exit non-zero without a
-traceback: 1 for a document or input problem, 2 for a usage problem, 130 on Ctrl-C.
+traceback: 1 for a document or input problem (or a file the system will not let it read or
+write), 2 for a usage problem, 130 on Ctrl-C.
 """
 
 from __future__ import annotations
@@ -51,4 +52,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("interchange: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:
+        return 1
+    except OSError as exc:  # a file the command writes or reads that the system refuses
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"interchange: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 1

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from interchange import canonical_json, wire
-from interchange.club_model import DEFAULT_DAMPING_ALPHA_S, build_club_model
+from interchange.club_model import DEFAULT_DAMPING_ALPHA_S, MAX_SEGMENTS, build_club_model
 from interchange.cli.options import parse_xyz
 from interchange.errors import EngineLimitError, InterchangeError, UsageError
 from interchange.models.fitting_document import FittingDocument
@@ -32,8 +32,8 @@ def _clamp_m(args: argparse.Namespace, doc: FittingDocument) -> float:
     if not 0.0 <= clamp < doc.shaft.total_length_m:
         raise UsageError(f"--clamp-mm must be in [0, {doc.shaft.total_length_m * 1e3:g}) "
                          f"(got {args.clamp_mm:g})")
-    if args.segments < 1:
-        raise UsageError(f"--segments must be ≥ 1 (got {args.segments})")
+    if not 1 <= args.segments <= MAX_SEGMENTS:
+        raise UsageError(f"--segments must be in [1, {MAX_SEGMENTS}] (got {args.segments})")
     return clamp
 
 

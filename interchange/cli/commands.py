@@ -138,14 +138,16 @@ def _dist_version(name: str) -> str | None:
 
 #: The core dependencies ``interchange version`` reports (pyproject.toml), then the engines.
 _CORE = ("numpy", "scipy", "jsonschema", "trimesh", "mcap")
-_ENGINES = {"mujoco": "mujoco", "drake": "drake", "dart": "dartpy", "pybullet": "pybullet",
-            "opensim": "opensim"}
+#: Engine distributions whose name is not the backend's (the others are the same).
+_DISTRIBUTION = {"dart": "dartpy"}
 
 
 def cmd_version(args: argparse.Namespace) -> int:
     info: dict[str, Any] = {"interchange": __version__, "python": platform.python_version()}
     info.update({name: _dist_version(name) for name in _CORE})
-    info["engines"] = {name: _dist_version(dist) for name, dist in _ENGINES.items()}
+    from backends.base import REGISTRY
+
+    info["engines"] = {name: _dist_version(_DISTRIBUTION.get(name, name)) for name in REGISTRY}
     info["wire_versions"] = list(wire.SUPPORTED_VERSIONS)
     if args.format == "json":
         _emit_json(info)

@@ -4,14 +4,14 @@ library (:func:`conformance.runner.run_suite`, :mod:`conformance.archive`), form
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 from interchange import canonical_json
 from interchange.atomic_io import atomic_write_bytes
-from interchange.cli.options import write_output
+from interchange.cli.options import check_output_path, write_output
 from interchange.errors import UsageError
 
 __all__ = ["cmd_conform", "cmd_archive_info", "cmd_archive_export"]
@@ -81,6 +81,7 @@ def _backends(args: argparse.Namespace) -> tuple[list[str], list[dict[str, str]]
 
 
 def _planted(args: argparse.Namespace, names: list[str]) -> dict:
+    from backends.base import get_backend
     from conformance.defects import get_defect
 
     defects = {}
@@ -94,7 +95,11 @@ def _planted(args: argparse.Namespace, names: list[str]) -> dict:
                              f"({', '.join(names)})")
         if backend in defects:
             raise UsageError(f"--plant-defect: one defect per backend ({backend} has two)")
-        defects[backend] = get_defect(defect_name)
+        defect = get_defect(defect_name)
+        if not defect.applies_to(get_backend(backend).default_settings):
+            raise UsageError(f"--plant-defect {text!r}: {defect.name} needs a fixed-step "
+                             f"backend; {backend} chooses its own steps")
+        defects[backend] = defect
     return defects
 
 
@@ -108,9 +113,9 @@ def _setup(args: argparse.Namespace) -> _Setup:
                                   if args.scenarios else None)
     budgets_path = args.budgets or str(default_budgets_path())
     budgets = load_budgets(budgets_path)  # unreadable or invalid: an input error, exit 1
-    for option in (args.archive, args.junit):
-        if option and not Path(option).resolve().parent.is_dir():
-            raise UsageError(f"{option}: directory {Path(option).parent} does not exist")
+    for option, name in ((args.archive, "--archive"), (args.junit, "--junit")):
+        if option:
+            check_output_path(option, name)
     return _Setup(names, skipped, scenarios, budgets, budgets_path, defects)
 
 
@@ -143,12 +148,18 @@ def _table(verdicts, outputs) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _finite_or_none(x: float | None) -> float | None:
+    """JSON has no infinity: an error against a zero reference under a relative budget (worst
+    = inf) or an entry that judged only exact agreement (budget/worst = inf) is null."""
+    return x if x is None or math.isfinite(x) else None
+
+
 def _usage_json(uses) -> list[dict[str, Any]]:
     return [{"entry": u.entry.budget.pointer, "selects": u.entry.describe(),
              "kind": u.entry.budget.kind, "budget": u.entry.budget.value,
              "measured": u.entry.budget.measured, "comparisons": u.comparisons,
-             "worst": u.worst, "worst_comparison": u.worst_comparison,
-             "budget_over_worst": u.factor} for u in uses]
+             "worst": _finite_or_none(u.worst), "worst_comparison": u.worst_comparison,
+             "budget_over_worst": _finite_or_none(u.factor)} for u in uses]
 
 
 def _usage_table(uses, max_factor: float) -> str:

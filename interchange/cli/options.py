@@ -11,16 +11,24 @@ import numpy as np
 from interchange.atomic_io import atomic_write_bytes
 from interchange.errors import UsageError
 
-__all__ = ["parse_xyz", "write_output"]
+__all__ = ["parse_xyz", "write_output", "check_output_path"]
+
+
+def check_output_path(output: str | Path, option: str = "output") -> Path:
+    """The path a command will write, refused up front (usage error) when its directory does not
+    exist or it names a directory."""
+    target = Path(output)
+    if target.is_dir():
+        raise UsageError(f"{target}: {option} names a directory, not a file")
+    if not target.resolve().parent.is_dir():
+        raise UsageError(f"{target}: output directory {target.parent} does not exist")
+    return target
 
 
 def write_output(data: bytes, output: str | None) -> None:
     """Write ``data`` atomically to ``output``, or to standard output when it is None."""
     if output:
-        target = Path(output)
-        if not target.resolve().parent.is_dir():
-            raise UsageError(f"{target}: output directory {target.parent} does not exist")
-        atomic_write_bytes(target, data)
+        atomic_write_bytes(check_output_path(output), data)
     else:
         sys.stdout.buffer.write(data)
         sys.stdout.flush()

@@ -20,6 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from interchange.errors import ModelError
+
 __all__ = ["MassProperties", "mesh_mass_properties", "inertia_about_point"]
 
 
@@ -61,9 +63,9 @@ def mesh_mass_properties(vertices: ArrayLike, faces: ArrayLike,
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces, dtype=np.intp)
     if v.ndim != 2 or v.shape[1] != 3 or f.ndim != 2 or f.shape[1] != 3:
-        raise ValueError(f"vertices must be (n, 3) and faces (m, 3); got {v.shape}, {f.shape}")
+        raise ModelError(f"vertices must be (n, 3) and faces (m, 3); got {v.shape}, {f.shape}")
     if len(f) == 0 or len(v) == 0:
-        raise ValueError("an empty mesh has no mass properties")
+        raise ModelError("an empty mesh has no mass properties")
     origin = v.mean(axis=0)
     six_volume = 0.0
     first = np.zeros(3)    # 24 ∫ x dV
@@ -81,7 +83,7 @@ def mesh_mass_properties(vertices: ArrayLike, faces: ArrayLike,
             second += (p * det[:, None]).T @ p
     volume = six_volume / 6.0
     if volume == 0.0:
-        raise ValueError("the mesh encloses no volume")
+        raise ModelError("the mesh encloses no volume")
     cg_local = first / 24.0 / volume
     covariance_cg = second / 120.0 - volume * np.outer(cg_local, cg_local)  # ∫(x−cg)(x−cg)ᵀ dV
     inertia_cg = density_kg_m3 * (np.trace(covariance_cg) * np.eye(3) - covariance_cg)

@@ -112,13 +112,19 @@ def test_archive_info_and_export(mujoco_run, tmp_path, capsys):
     assert "no trajectory" in capsys.readouterr().err
 
 
+def _oracle_budget(tmp_path, rel: float, measured: float, reason: str):
+    """A budgets file of one relative entry for every comparison against the oracle."""
+    path = tmp_path / "budgets.toml"
+    path.write_text('budgets_version = "interchange/conformance-budgets/v1"\nmax_factor = 10\n'
+                    '[[budget]]\nscenario = "*"\nquantity = "*"\nagainst = "oracle"\n'
+                    f'rel = {rel!r}\nmeasured = {measured!r}\nreason = "{reason}"\n',
+                    encoding="utf-8")
+    return path
+
+
 def test_exit_1_with_an_impossible_budget(tmp_path, capsys):
     require_module("mujoco")
-    budgets = tmp_path / "tight.toml"
-    budgets.write_text('budgets_version = "interchange/conformance-budgets/v1"\nmax_factor = 10\n'
-                       '[[budget]]\nscenario = "*"\nquantity = "*"\nagainst = "oracle"\n'
-                       'rel = 1e-9\nmeasured = 1e-9\nreason = "impossible on purpose (test)"\n',
-                       encoding="utf-8")
+    budgets = _oracle_budget(tmp_path, 1e-9, 1e-9, "impossible on purpose (test)")
     assert main(["conform", "--backends", "mujoco", "--scenarios", "modes",
                  "--budgets", str(budgets)]) == 1
     text = capsys.readouterr().out
@@ -335,11 +341,7 @@ def test_an_unbounded_ratio_is_null_in_json_not_a_traceback(tmp_path, capsys):
     # A relative budget on a quantity whose oracle is 0 (a pure torque's linear momentum):
     # every nonzero error is infinitely over it, and JSON has no infinity.
     require_module("mujoco")
-    budgets = tmp_path / "rel.toml"
-    budgets.write_text('budgets_version = "interchange/conformance-budgets/v1"\nmax_factor = 10\n'
-                       '[[budget]]\nscenario = "*"\nquantity = "*"\nagainst = "oracle"\n'
-                       'rel = 0.5\nmeasured = 0.1\nreason = "relative on purpose (test)"\n',
-                       encoding="utf-8")
+    budgets = _oracle_budget(tmp_path, 0.5, 0.1, "relative on purpose (test)")
     assert main(["conform", "--backends", "mujoco", "--scenarios", "driven_torque",
                  "--budgets", str(budgets), "--format", "json"]) == 1
     captured = capsys.readouterr()

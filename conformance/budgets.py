@@ -120,6 +120,13 @@ def default_budgets_path() -> Path:
     return Path(str(resources.files("conformance").joinpath("budgets.toml")))
 
 
+def _kind(item: dict[str, Any]) -> str | None:
+    """'rel' or 'abs', or None when the entry gives both or neither."""
+    if ("rel" in item) == ("abs" in item):
+        return None
+    return "rel" if "rel" in item else "abs"
+
+
 def _entry_problems(i: int, item: dict[str, Any], max_factor: float) -> list[Violation]:
     at = f"/budget/{i}"
     problems = []
@@ -129,11 +136,11 @@ def _entry_problems(i: int, item: dict[str, Any], max_factor: float) -> list[Vio
         problems.append(Violation(f"{at}/versus", "'versus' names the second engine of a pair: "
                                   "it needs against = \"backend\" and a different, named backend",
                                   versus))
-    if ("rel" in item) == ("abs" in item):
+    kind = _kind(item)
+    if kind is None:
         return problems + [Violation(at, "give exactly one of rel (a relative budget) and abs "
                                      "(an absolute one, in the quantity's unit)",
                                      sorted(k for k in ("rel", "abs") if k in item))]
-    kind = "rel" if "rel" in item else "abs"
     value, measured = float(item[kind]), float(item["measured"])
     if kind == "abs" and item["quantity"] == "*":
         problems.append(Violation(f"{at}/abs", "an absolute budget needs one quantity (its "
@@ -167,9 +174,9 @@ def load_budgets(path: str | Path | None = None) -> Budgets:
             problems.append(Violation(f"/budget/{i}", f"duplicates /budget/{seen[key]} (same "
                                       "scenario, quantity, backend, against, versus)", list(key)))
         seen[key] = i
-        kind = "rel" if "rel" in item else "abs"
-        if kind not in item:
-            continue  # neither: reported above
+        kind = _kind(item)
+        if kind is None:
+            continue  # reported above
         entries.append(BudgetEntry(*key, Budget(kind, float(item[kind]), float(item["measured"]),
                                                 item["reason"], f"/budget/{i}")))
     if problems:

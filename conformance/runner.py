@@ -36,7 +36,7 @@ from interchange.spatial import RigidTransform
 
 __all__ = ["RunOutput", "Verdict", "Unavailable", "SuiteRun", "run_one", "run_suite",
            "oracle_values", "compare", "scenario_settings", "rest_head_pose",
-           "planned_comparisons", "ORACLE_QUANTITIES", "describe_failure", "run_safely"]
+           "planned_comparisons", "describe_failure", "run_safely"]
 
 
 @dataclass(frozen=True)
@@ -244,16 +244,6 @@ def run_one(scenario: Scenario, backend_name: str, segment_poses: bool = True,
                      defect.name if defect is not None else None)
 
 
-#: The quantities each oracle answers (what :func:`oracle_values` returns; tested).
-ORACLE_QUANTITIES: dict[str, frozenset[str]] = {
-    "fe_static": frozenset({"tip_displacement", "tip_rotation", "lead_lag", "droop", "twist"}),
-    "fe_modal": frozenset({"bending_x_1", "bending_x_2", "bending_y_1", "bending_y_2",
-                           "torsion_1", "ring_bending_x", "ring_torsion",
-                           "ring_torsion_damping"}),
-    "momentum": frozenset({"linear_momentum", "angular_momentum"}),
-    "none": frozenset(),
-}
-
 _ORACLE_CACHE: dict[tuple, tuple[str, dict[str, Any]] | None] = {}
 
 
@@ -362,10 +352,11 @@ def compare(scenario: Scenario, outputs: list[RunOutput], budgets: Budgets) -> l
 
 def planned_comparisons(scenarios: list[Scenario], backends: int) -> int:
     """How many comparisons a run of ``scenarios`` on ``backends`` engines makes (no engine
-    needed: the oracle's coverage is known from the scenario)."""
+    needed: the oracle's answers, memoised, say what it covers)."""
     total = 0
     for s in scenarios:
-        covered = len(set(s.quantities) & ORACLE_QUANTITIES[s.oracle])
+        oracle = oracle_values(s)
+        covered = len(set(s.quantities) & set(oracle[1] if oracle else ()))
         total += backends * covered + backends * (backends - 1) // 2 * len(s.quantities)
     return total
 

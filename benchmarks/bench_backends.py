@@ -16,16 +16,17 @@ from importlib import resources
 
 import numpy as np
 
-from backends.base import available_backends, get_backend
-from conformance.procedures import static_response
+from interchange.backends.base import available_backends, get_backend
+from interchange.conformance.procedures import static_response
 from interchange import wire
-from interchange.club_model import build_club_model
-from interchange.rigs import FreeVibrationRig
+from interchange.club.model import build_club_model
+from interchange.club.rigs import FreeVibrationRig
+from interchange.club.plant import build_plant
 
 
 def seconds_per_simulated_second(name: str, doc, segments: int, duration_s: float) -> float:
     backend = get_backend(name)
-    plant = backend.build(build_club_model(doc, segments=segments, root_m=0.127),
+    plant = build_plant(backend, build_club_model(doc, segments=segments, root_m=0.127),
                           FreeVibrationRig(0.127))
     static_response(plant, (1.0, 0.0, 0.0))
     plant.set_tip_load(np.zeros(3), np.zeros(3))
@@ -40,7 +41,7 @@ def main() -> None:
     parser.add_argument("--segments", type=int, default=20)
     parser.add_argument("--duration", type=float, default=1.0)
     args = parser.parse_args()
-    doc = wire.load(str(resources.files("interchange.examples").joinpath("fitting-document.json")))
+    doc = wire.load(str(resources.files("interchange.wire.examples").joinpath("fitting-document.json")))
     names = args.backends.split(",")
     speeds = {n: seconds_per_simulated_second(n, doc, args.segments, args.duration)
               for n in names}

@@ -22,12 +22,13 @@ import time
 
 import numpy as np
 
-from backends.base import available_backends, declared_settings, get_backend
-from conformance import runner
-from conformance.runner import _rig, scenario_settings
-from conformance.scenario import default_scenarios
+from interchange.backends.base import available_backends, get_backend
+from interchange.conformance import runner
+from interchange.conformance.runner import _rig, scenario_settings
+from interchange.conformance.scenario import default_scenarios
 from interchange.cli import main as cli_main
-from interchange.club_model import build_club_model
+from interchange.club.model import build_club_model
+from interchange.club.plant import build_plant, declared_club_settings
 
 
 def bare_stepping_s(scenario, backend_name: str) -> float:
@@ -36,10 +37,10 @@ def bare_stepping_s(scenario, backend_name: str) -> float:
     backend = get_backend(backend_name)
     rig = _rig(scenario)
     model = build_club_model(scenario.document, segments=scenario.segments, root_m=rig.root_m)
-    declared = declared_settings(backend, rig)
+    declared = declared_club_settings(backend, model, rig)
     settings = scenario_settings(scenario, declared)
-    plant = backend.build(model, rig, declared)
-    run_plant = plant if settings == declared else backend.build(model, rig, settings)
+    plant = build_plant(backend, model, rig, declared)
+    run_plant = plant if settings == declared else build_plant(backend, model, rig, settings)
     start = time.perf_counter()
     if scenario.procedure in ("static", "free_vibration"):
         plant.reset()

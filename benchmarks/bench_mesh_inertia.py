@@ -1,6 +1,6 @@
 """Benchmark: exact mesh integration at ~10⁶ triangles against trimesh, same mesh, same run.
 
-Prints the best-of-N wall time of ``interchange.mesh_inertia.mesh_mass_properties`` and of
+Prints the best-of-N wall time of ``interchange.head.mesh_inertia.mesh_mass_properties`` and of
 trimesh's ``Trimesh(...).mass_properties`` (from the same vertex and face arrays), their ratio,
 and each one's peak traced memory (tracemalloc, which sees numpy's allocations) as a multiple of
 the mesh arrays' own size. Not a test: timings depend on the machine; the figures recorded in
@@ -17,7 +17,7 @@ import tracemalloc
 
 import numpy as np
 
-from interchange.mesh_inertia import mesh_mass_properties
+from interchange.head.mesh_inertia import mesh_mass_properties
 
 
 def torus(n_major: int, n_minor: int, major_m: float = 0.05, minor_m: float = 0.02):

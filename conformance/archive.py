@@ -33,16 +33,17 @@ import numpy as np
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
-from conformance.runner import RunOutput, Unavailable, Verdict
-from conformance.scenario import Scenario
-from conformance.trajectory import trajectory_json
-from interchange import canonical_json, wire
+from interchange.conformance.runner import RunOutput, Unavailable, Verdict
+from interchange.conformance.scenario import Scenario
+from interchange.conformance.trajectory import trajectory_json
+from interchange.wire import canonical_json
+from interchange import wire
 from interchange._version import __version__
 from interchange.atomic_io import give_target_mode
 from interchange.errors import InterchangeError
-from interchange.jsonio import parse_json
+from interchange.wire.jsonio import parse_json
 from interchange.spatial import matrices_to_quats
-from interchange.validation import schema_for
+from interchange.wire.validation import schema_for
 
 __all__ = ["ArchiveWriter", "archive_info", "export_trajectory", "git_revision"]
 

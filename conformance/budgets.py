@@ -32,11 +32,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from interchange.errors import DocumentError, InterchangeError, Violation
-from interchange.jsonio import read_toml_file
-from interchange.validation import schema_violations
+from interchange.wire.jsonio import read_toml_file
+from interchange.wire.validation import schema_violations
 
 if TYPE_CHECKING:
-    from conformance.runner import Verdict
+    from interchange.conformance.runner import Verdict
 
 __all__ = ["Budget", "BudgetEntry", "Budgets", "EntryUse", "AmbiguousBudgetError", "load_budgets",
            "default_budgets_path", "budget_usage", "BUDGETS_VERSION"]
@@ -117,7 +117,7 @@ class Budgets:
 
 
 def default_budgets_path() -> Path:
-    return Path(str(resources.files("conformance").joinpath("budgets.toml")))
+    return Path(str(resources.files("interchange.conformance").joinpath("budgets.toml")))
 
 
 def _kind(item: dict[str, Any]) -> str | None:

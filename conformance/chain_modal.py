@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from conformance.oracles import ModalAnswer
+from interchange.conformance.oracles import ModalAnswer
 from interchange.errors import ModelError
 
 __all__ = ["chain_modes"]

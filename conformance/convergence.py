@@ -1,6 +1,6 @@
 """Convergence of each backend's lumped club with the segment count N, against the FE oracle.
 
-``python -m conformance.convergence [DOC] [--backends mujoco,drake] [--segments 5,10,20,40]``
+``python -m interchange.conformance.convergence [DOC] [--backends mujoco,drake] [--segments 5,10,20,40]``
 prints a Markdown table of the relative errors of the static tip deflection (1 N toward the
 face normal), the first bending frequency toward the face normal and the first torsion
 frequency, for the article's example club in the 127 mm clamp unless DOC is given. The table
@@ -12,13 +12,14 @@ from __future__ import annotations
 import argparse
 from importlib import resources
 
-from backends.base import available_backends, get_backend
-from conformance.oracles import fe_modal, fe_static
-from conformance.procedures import modal_response, static_response
+from interchange.backends.base import available_backends, get_backend
+from interchange.conformance.oracles import fe_modal, fe_static
+from interchange.conformance.procedures import modal_response, static_response
 from interchange import wire
-from interchange.club_beam import FREQUENCY_CLAMP_M
-from interchange.club_model import build_club_model
-from interchange.rigs import CantileverRig
+from interchange.club.rigs import FREQUENCY_CLAMP_M
+from interchange.club.model import build_club_model
+from interchange.club.rigs import CantileverRig
+from interchange.club.plant import build_plant
 
 __all__ = ["convergence_rows", "main"]
 
@@ -31,8 +32,8 @@ def convergence_rows(doc, backend_names, segment_counts, clamp_m: float = FREQUE
     for name in backend_names:
         backend = get_backend(name)
         for n in segment_counts:
-            plant = backend.build(build_club_model(doc, segments=n, root_m=clamp_m),
-                                  CantileverRig(clamp_m))
+            plant = build_plant(backend, build_club_model(doc, segments=n, root_m=clamp_m),
+                                CantileverRig(clamp_m))
             static = static_response(plant, (1.0, 0.0, 0.0)).tip_displacement_m[0]
             modal = modal_response(plant, name)
             rows.append((name, n, static / static_fe - 1.0,
@@ -47,7 +48,7 @@ def main(argv=None) -> int:
     parser.add_argument("--backends", default=",".join(available_backends()))
     parser.add_argument("--segments", default="5,10,20,40")
     args = parser.parse_args(argv)
-    path = args.document or str(resources.files("interchange.examples")
+    path = args.document or str(resources.files("interchange.wire.examples")
                                 .joinpath("fitting-document.json"))
     doc = wire.load(path)
     rows = convergence_rows(doc, args.backends.split(","),

@@ -1,7 +1,7 @@
 """Planted defects: deliberately broken plants that the conformance harness must catch.
 
 A defect is planted in one backend of a run (``interchange conform --plant-defect NAME@BACKEND``,
-or :func:`conformance.runner.run_one` with ``defect=``). It breaks what an engine adapter could
+or :func:`interchange.conformance.runner.run_one` with ``defect=``). It breaks what an engine adapter could
 get wrong, in one of two places:
 
 * the **model** the adapter is given (a wrong stiffness, mass, CG, inertia or damping, as if
@@ -13,7 +13,7 @@ The oracle side is never touched: the FE and momentum oracles still see the docu
 a verdict that fails names a real disagreement. Each defect lists the comparisons that must
 fail when it is planted (``expected``: scenario, quantity, and whether against the oracle or
 another backend); ``tests/test_mutations.py`` plants every defect in two engines and checks it,
-and ``python -m conformance.mutations`` prints the table in docs/conformance.md.
+and ``python -m interchange.conformance.mutations`` prints the table in docs/conformance.md.
 """
 
 from __future__ import annotations
@@ -23,8 +23,9 @@ from typing import Any, Callable
 
 import numpy as np
 
-from backends.base import NumericalSettings, Plant
-from interchange.club_model import ClubModel
+from interchange.backends.base import NumericalSettings
+from interchange.club.plant import ClubPlant as Plant
+from interchange.club.model import ClubModel
 from interchange.errors import UsageError
 from interchange.spatial import cross3
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from xml.etree import ElementTree as ET
 
-from conformance.runner import Verdict
+from interchange.conformance.runner import Verdict
 
 __all__ = ["junit_xml"]
 

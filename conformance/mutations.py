@@ -1,9 +1,9 @@
-"""The harness's test of its own power: plant each defect of :mod:`conformance.defects` in one
+"""The harness's test of its own power: plant each defect of :mod:`interchange.conformance.defects` in one
 backend, run the scenarios beside a clean partner backend, and record which comparisons fail.
 
 A defect is *caught* when every comparison it lists as expected fails (against the oracle, or
 against the clean partner), each with its error/budget ratio as the margin. ``python -m
-conformance.mutations [--pairs mujoco:dart,dart:mujoco]`` prints the table of
+interchange.conformance.mutations [--pairs mujoco:dart,dart:mujoco]`` prints the table of
 docs/conformance.md; ``tests/test_mutations.py`` asserts it for every defect and pair.
 """
 
@@ -13,11 +13,11 @@ import argparse
 import sys
 from dataclasses import dataclass
 
-from conformance.budgets import Budgets, load_budgets
-from conformance.defects import DEFECTS, Defect, Expectation
-from backends.base import get_backend
-from conformance.runner import RunOutput, Verdict, compare, run_safely
-from conformance.scenario import Scenario, default_scenarios
+from interchange.conformance.budgets import Budgets, load_budgets
+from interchange.conformance.defects import DEFECTS, Defect, Expectation
+from interchange.backends.base import get_backend
+from interchange.conformance.runner import RunOutput, Verdict, compare, run_safely
+from interchange.conformance.scenario import Scenario, default_scenarios
 
 __all__ = ["MutationResult", "run_mutation", "mutation_table", "DEFAULT_PAIRS", "main"]
 
@@ -125,7 +125,7 @@ def markdown(results: list[MutationResult]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m conformance.mutations",
+    parser = argparse.ArgumentParser(prog="python -m interchange.conformance.mutations",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--pairs", default=",".join(f"{a}:{b}" for a, b in DEFAULT_PAIRS),
                         help="PLANTED:PARTNER pairs, comma-separated (default: %(default)s)")

@@ -2,7 +2,7 @@
 
 * :func:`fe_modal`, :func:`fe_static` — the finite-element model of the tapered shaft with the
   document's EI(s), GJ(s), λ(s), the grip's mass and the head as a rigid tip body
-  (:mod:`interchange.beam_fe`: cubic Hermite bending and linear torsion elements, Przemieniecki,
+  (:mod:`interchange.oracles.beam_fe`: cubic Hermite bending and linear torsion elements, Przemieniecki,
   *Theory of Matrix Structural Analysis*, 1968, ch. 5 and 11), converged to < 1e-6 in
   frequency at the element count used here (docs/lint.md).
 * :func:`uniform_tip_force`, :func:`uniform_tip_moment`, :func:`uniform_torsion` — static
@@ -23,10 +23,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from interchange import beam_closed_form as cf
-from interchange.beam_fe import modes, static_tip_load
-from interchange.club_beam import club_beam_model
-from interchange.models.fitting_document import FittingDocument
+from interchange.oracles import closed_form as cf
+from interchange.oracles.beam_fe import modes, static_tip_load
+from interchange.oracles.club_beam import club_beam_model
+from interchange.wire.models.fitting_document import FittingDocument
 from interchange.spatial import ShaftDeflection, rotation_about_axis, shaft_deflection
 
 __all__ = ["ModalAnswer", "StaticAnswer", "fe_modal", "fe_static", "uniform_tip_force",
@@ -72,7 +72,7 @@ def fe_modal(doc: FittingDocument, clamp_m: float, per_kind: int = 2) -> ModalAn
             found[mode.kind].append(mode.frequency_hz)
     return ModalAnswer(tuple(found["bending_x"]), tuple(found["bending_y"]),
                        tuple(found["torsion"][:1]),
-                       f"finite elements ({FE_ELEMENTS} elements, interchange.beam_fe)")
+                       f"finite elements ({FE_ELEMENTS} elements, interchange.oracles.beam_fe)")
 
 
 def fe_static(doc: FittingDocument, clamp_m: float, force_in_butt_n=(0.0, 0.0, 0.0),
@@ -87,7 +87,7 @@ def fe_static(doc: FittingDocument, clamp_m: float, force_in_butt_n=(0.0, 0.0, 0
                         force_in_butt_n, torque_in_butt_nm)
     displacement = r.tip_displacement_m - [0.0, 0.0, r.tip_axial_shortening_m]
     return StaticAnswer(displacement, r.tip_rotation_rad,
-                        f"finite elements ({FE_ELEMENTS} elements, interchange.beam_fe), "
+                        f"finite elements ({FE_ELEMENTS} elements, interchange.oracles.beam_fe), "
                         "with the second-order axial shortening of the tip")
 
 

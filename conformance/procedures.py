@@ -2,9 +2,9 @@
 (free vibration), and driving the grip with a control u(t); and the two measurements made on a
 ring-down (its frequency and its damping ratio).
 
-Each takes a built :class:`~backends.base.Plant` and returns plain results in SI, so the same
+Each takes a built :class:`~interchange.club.plant.ClubPlant` and returns plain results in SI, so the same
 procedure runs on every backend and its result can be compared with the oracles. Every dynamic
-procedure samples through :func:`conformance.trajectory.record`, the one sampling path that the
+procedure samples through :func:`interchange.conformance.trajectory.record`, the one sampling path that the
 runner and the tests share.
 """
 
@@ -16,10 +16,10 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import least_squares
 
-from backends.base import Plant
-from conformance.chain_modal import chain_modes
-from conformance.oracles import ModalAnswer
-from conformance.trajectory import Recording, record
+from interchange.club.plant import ClubPlant as Plant
+from interchange.conformance.chain_modal import chain_modes
+from interchange.conformance.oracles import ModalAnswer
+from interchange.conformance.trajectory import Recording, record
 from interchange.errors import AnalysisError
 from interchange.spatial import ShaftDeflection, rotation_vector
 

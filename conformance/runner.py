@@ -19,19 +19,20 @@ from typing import Any, Callable
 
 import numpy as np
 
-from backends.base import (NumericalSettings, Plant, declared_settings, get_backend,
-                           head_pose_from_tip)
-from conformance import oracles
-from conformance.budgets import Budgets
-from conformance.defects import Defect
-from conformance.procedures import (decay_damping_ratio, drive, modal_response, release,
+from interchange.backends.base import NumericalSettings, get_backend
+from interchange.club.plant import ClubPlant as Plant
+from interchange.club.plant import build_plant, declared_club_settings, head_pose_from_tip
+from interchange.conformance import oracles
+from interchange.conformance.budgets import Budgets
+from interchange.conformance.defects import Defect
+from interchange.conformance.procedures import (decay_damping_ratio, drive, modal_response, release,
                                     static_response, zero_crossing_frequency_hz)
-from conformance.quantities import QUANTITIES, error_and_scale, magnitude
-from conformance.scenario import Scenario
-from conformance.trajectory import Recording, resample
-from interchange.club_model import DEFAULT_DAMPING_ALPHA_S, ClubModel, build_club_model
+from interchange.conformance.quantities import QUANTITIES, error_and_scale, magnitude
+from interchange.conformance.scenario import Scenario
+from interchange.conformance.trajectory import Recording, resample
+from interchange.club.model import DEFAULT_DAMPING_ALPHA_S, ClubModel, build_club_model
 from interchange.errors import InterchangeError
-from interchange.rigs import CantileverRig, DrivenRig, FreeVibrationRig, Rig
+from interchange.club.rigs import CantileverRig, DrivenRig, FreeVibrationRig, Rig
 from interchange.spatial import RigidTransform
 
 __all__ = ["RunOutput", "Verdict", "Unavailable", "SuiteRun", "run_one", "run_suite",
@@ -196,7 +197,7 @@ def _from_recording(rec: Recording, quantities: tuple[str, ...], rest: RigidTran
 def run_one(scenario: Scenario, backend_name: str, segment_poses: bool = True,
             defect: Defect | None = None) -> RunOutput:
     """Run one scenario on one backend (``segment_poses`` records every segment's pose too;
-    ``defect`` plants a deliberately broken model or plant, :mod:`conformance.defects`)."""
+    ``defect`` plants a deliberately broken model or plant, :mod:`interchange.conformance.defects`)."""
     start = time.perf_counter()
     backend = get_backend(backend_name)
     rig = _rig(scenario)
@@ -205,10 +206,10 @@ def run_one(scenario: Scenario, backend_name: str, segment_poses: bool = True,
     clock = [0.0]
 
     def plant(settings: NumericalSettings) -> Plant:
-        p = backend.build(built, rig, settings)
+        p = build_plant(backend, built, rig, settings)
         return _Timed(defect.plant(p) if defect is not None else p, clock)
 
-    declared = declared_settings(backend, rig)
+    declared = declared_club_settings(backend, built, rig)
     settings = scenario_settings(scenario, declared)
     rest = rest_head_pose(model)
     recording = None

@@ -15,12 +15,12 @@ from typing import Any
 
 import numpy as np
 
-from conformance.quantities import QUANTITIES
+from interchange.conformance.quantities import QUANTITIES
 from interchange import wire
 from interchange.errors import DocumentError, InterchangeError, UsageError, Violation
-from interchange.jsonio import read_toml_file
-from interchange.models.fitting_document import FittingDocument
-from interchange.validation import schema_violations
+from interchange.wire.jsonio import read_toml_file
+from interchange.wire.models.fitting_document import FittingDocument
+from interchange.wire.validation import schema_violations
 
 __all__ = ["Scenario", "load_scenario", "default_scenarios", "scenario_names",
            "SCENARIO_VERSION"]
@@ -75,7 +75,7 @@ class Scenario:
 def _document(ref: str, base: Path, source: str) -> tuple[FittingDocument, bytes]:
     if ref.startswith("example:"):
         name = ref.split(":", 1)[1]
-        item = resources.files("interchange.examples").joinpath(name)
+        item = resources.files("interchange.wire.examples").joinpath(name)
         if not item.is_file():
             raise DocumentError(source, [Violation("/document", "no such bundled example", ref)])
         raw = item.read_bytes()
@@ -154,7 +154,7 @@ def load_scenario(path: str | Path) -> Scenario:
 
 
 def _bundled_dir() -> Path:
-    return Path(str(resources.files("conformance").joinpath("scenarios")))
+    return Path(str(resources.files("interchange.conformance").joinpath("scenarios")))
 
 
 def scenario_names() -> list[str]:

@@ -14,10 +14,11 @@ from typing import Any
 
 import numpy as np
 
-from backends.base import Plant, face_centre_velocity, head_pose_from_tip
+from interchange.club.plant import ClubPlant as Plant
+from interchange.club.plant import face_centre_velocity, head_pose_from_tip
 from interchange import wire
 from interchange.errors import AnalysisError
-from interchange.models.delivery_trajectory import DeliveryTrajectory
+from interchange.wire.models.delivery_trajectory import DeliveryTrajectory
 from interchange.spatial import matrices_to_quats, matrix_to_quat, quat_to_matrix
 
 __all__ = ["Recording", "record", "resample", "slerp", "to_delivery_trajectory", "trajectory_json",

@@ -17,7 +17,7 @@ EXAMPLE_NAMES = {
 
 
 def example_json(wire_version: str) -> dict[str, Any]:
-    raw = resources.files("interchange.examples").joinpath(EXAMPLE_NAMES[wire_version]).read_text("utf-8")
+    raw = resources.files("interchange.wire.examples").joinpath(EXAMPLE_NAMES[wire_version]).read_text("utf-8")
     return json.loads(raw)
 
 

@@ -28,20 +28,21 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from backends import base
-from backends.base import BackendUnavailableError, NumericalSettings, SimulationError
-from conformance import oracles
-from conformance.procedures import (drive, fit_damped_mode, modal_response, release,
+from interchange.backends import base
+from interchange.backends.base import BackendUnavailableError, NumericalSettings, SimulationError
+from interchange.conformance import oracles
+from interchange.conformance.procedures import (drive, fit_damped_mode, modal_response, release,
                                     static_response, zero_crossing_frequency_hz)
 from interchange import wire
-from interchange.club_model import DEFAULT_DAMPING_ALPHA_S, build_club_model
+from interchange.club.model import DEFAULT_DAMPING_ALPHA_S, build_club_model
 from interchange.errors import ModelError
-from interchange.rigs import CantileverRig, DrivenRig, FreeVibrationRig
-from interchange.shaft_profile import ShaftProfile
+from interchange.club.rigs import CantileverRig, DrivenRig, FreeVibrationRig
+from interchange.club.shaft_profile import ShaftProfile
 from interchange.spatial import rotation_vector
+from interchange.club.plant import build_plant, declared_club_settings, head_twist_at_face_centre
 from tests.conftest import crafted_club, example_json, require_module
 
-EXAMPLE_PATH = resources.files("interchange.examples").joinpath("fitting-document.json")
+EXAMPLE_PATH = resources.files("interchange.wire.examples").joinpath("fitting-document.json")
 ENGINE_MODULES = {"mujoco": "mujoco", "drake": "pydrake", "dart": "dartpy",
                   "pybullet": "pybullet", "opensim": "opensim"}
 BACKENDS = list(ENGINE_MODULES)
@@ -91,7 +92,7 @@ def _uniform(head_inertia_g_cm2: float = 1e-3, handedness: str = "right"):
 def _plant(name, doc, clamp_m, segments=N, rig=None):
     backend = _backend(name)
     model = build_club_model(doc, segments=segments, root_m=clamp_m)
-    return backend.build(model, rig or CantileverRig(clamp_m))
+    return build_plant(backend, model, rig or CantileverRig(clamp_m))
 
 
 # ------------------------------------------------------------------ statics
@@ -260,7 +261,7 @@ def test_head_twists_are_the_derivatives_of_the_poses(name):
     cg_m, face_m, rot_m = points(angles - eps * rates)
     plant.set_joint_state(angles, rates)
     omega, v_cg = plant.head_twist_at_cg()
-    _, v_face = base.head_twist_at_face_centre(plant)
+    _, v_face = head_twist_at_face_centre(plant)
     tolerance = 1e-8 + 5 * _precision(name)
     for got, expected in ((omega, rotation_vector(rot_p @ rot_m.T) / (2 * eps)),
                           (v_cg, (cg_p - cg_m) / (2 * eps)),
@@ -344,7 +345,7 @@ def test_a_mujoco_blow_up_is_an_error_not_data_and_writes_no_log(tmp_path, monke
     monkeypatch.chdir(tmp_path)
     model = build_club_model(_example(), segments=N, root_m=0.127, damping_alpha_s=0.0)
     explicit = NumericalSettings("mjINT_EULER", 1e-3, "explicit", "none")
-    plant = backend.build(model, CantileverRig(0.127), explicit)
+    plant = build_plant(backend, model, CantileverRig(0.127), explicit)
     plant.set_tip_load(np.array([1.0, 0.0, 0.0]), np.zeros(3))
     with pytest.raises(SimulationError, match="unstable .*MuJoCo: Nan, Inf or huge value"):
         plant.advance_to(1.0)
@@ -367,7 +368,7 @@ def test_settings_are_declared_and_reported(name):
 def test_registry_errors_name_installed_backends_and_the_extra(monkeypatch):
     with pytest.raises(BackendUnavailableError, match="unknown backend 'nope'; known: "):
         base.get_backend("nope")
-    monkeypatch.setitem(base.REGISTRY, "ghost", ("backends.no_such_module", "ghost"))
+    monkeypatch.setitem(base.REGISTRY, "ghost", ("interchange.backends.no_such_module", "ghost"))
     with pytest.raises(BackendUnavailableError, match=r'pip install "interchange-golf\[ghost\]"'):
         base.get_backend("ghost")
     row = next(r for r in base.backend_status() if r["name"] == "ghost")
@@ -384,7 +385,7 @@ def test_a_model_built_for_another_rig_is_refused():
     backend = _backend("mujoco")
     model = build_club_model(_example(), segments=N, root_m=0.127)
     with pytest.raises(ModelError, match="root length"):
-        backend.build(model, CantileverRig(0.2))
+        build_plant(backend, model, CantileverRig(0.2))
 
 
 def test_pybullet_refuses_more_segments_than_its_command_arrays_hold(capsys):
@@ -403,7 +404,7 @@ def _driven(name, doc=None, settings=None):
     if "driven" not in backend.capabilities:
         pytest.skip(f"{name} does not declare the driven capability (see its adapter)")
     model = build_club_model(doc, segments=N, root_m=doc.grip.length_m)
-    return backend.build(model, DrivenRig(doc.grip.length_m), settings)
+    return build_plant(backend, model, DrivenRig(doc.grip.length_m), settings)
 
 
 @pytest.mark.parametrize("name", BACKENDS)
@@ -483,8 +484,9 @@ def test_a_spinning_club_twists_by_the_quasi_static_integral(name):
     expected = quad(lambda s: alpha * beyond(s) / gj, grip, length)[0]
     step = DRIVEN_STEP_FOR_THE_SPINNING_CLUB.get(name)
     backend = _backend(name)
-    settings = None if step is None else base.declared_settings(
-        backend, DrivenRig(grip)).with_time_step(step)
+    settings = None if step is None else declared_club_settings(
+        backend, build_club_model(doc, segments=N, root_m=grip), DrivenRig(grip)
+    ).with_time_step(step)
     plant = _driven(name, doc, settings)
     rec = drive(plant, lambda t: (np.zeros(3), np.array([0.0, 0.0, tau])),
                 np.arange(1, 51) * 1e-3, segments=False, momentum=False)

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from interchange import beam_closed_form as cf
+from interchange.oracles import closed_form as cf
 from interchange import wire
-from interchange.beam_fe import BeamModel, TipBody, modes, static_tip_load
-from interchange.club_beam import club_beam_model
+from interchange.oracles.beam_fe import BeamModel, TipBody, modes, static_tip_load
+from interchange.oracles.club_beam import club_beam_model
 from interchange.spatial import mirror_pseudovector, mirror_vector
 from tests.conftest import example_json
 
@@ -109,7 +109,7 @@ def test_example_club_modes_converge_and_stay_accurate_at_high_n():
 
 def test_second_order_axial_shortening_of_a_uniform_cantilever():
     # ½∫w'² ds of the tip-loaded cantilever w = P x²(3L − x)/6EI is (3/5) δ²/L exactly.
-    from interchange.beam_fe import BeamModel, static_tip_load
+    from interchange.oracles.beam_fe import BeamModel, static_tip_load
 
     def const(value):
         return lambda s: value + 0.0 * np.asarray(s, float)

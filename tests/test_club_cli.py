@@ -10,7 +10,7 @@ import pytest
 from interchange.cli import main
 from tests.conftest import require_module
 
-EXAMPLE = str(resources.files("interchange.examples").joinpath("fitting-document.json"))
+EXAMPLE = str(resources.files("interchange.wire.examples").joinpath("fitting-document.json"))
 
 
 def _json(capsys, *argv: str):

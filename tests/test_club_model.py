@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from interchange import wire
-from interchange.club_model import build_club_model
+from interchange.club.model import build_club_model
 from interchange.errors import ModelError
-from interchange.shaft_profile import ShaftProfile
+from interchange.club.shaft_profile import ShaftProfile
 from tests.conftest import crafted_club, example_json
 
 

@@ -12,8 +12,8 @@ import math
 
 import pytest
 
-from backends.base import REGISTRY
-from conformance.budgets import load_budgets
+from interchange.backends.base import REGISTRY
+from interchange.conformance.budgets import load_budgets
 from interchange.cli import main
 from tests.conftest import require_module
 

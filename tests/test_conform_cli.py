@@ -11,13 +11,13 @@ from pathlib import Path
 import jsonschema
 import pytest
 
-from backends import base
+from interchange.backends import base
 from interchange import wire
 from interchange.cli import main
 from tests.conftest import require_module
 
 SCHEMAS = Path(__file__).resolve().parent.parent / "schemas"
-EXAMPLE = resources.files("interchange.examples").joinpath("fitting-document.json")
+EXAMPLE = resources.files("interchange.wire.examples").joinpath("fitting-document.json")
 
 
 def _schema(name: str) -> dict:
@@ -157,7 +157,7 @@ def test_setup_errors_exit_by_the_one_rule(capsys, argv, status, fragment):
 
 def test_a_required_backend_that_is_missing_exits_2(capsys, monkeypatch):
     require_module("mujoco")
-    monkeypatch.setitem(base.REGISTRY, "absent", ("backends.absent_engine_backend", "absent"))
+    monkeypatch.setitem(base.REGISTRY, "absent", ("interchange.backends.absent_engine_backend", "absent"))
     assert main(["conform", "--scenarios", "modes", "--require-backends", "mujoco,absent"]) == 2
     err = capsys.readouterr().err
     assert "backend 'absent' is not installed" in err
@@ -168,7 +168,7 @@ def test_a_required_backend_that_is_missing_exits_2(capsys, monkeypatch):
 
 def test_any_exception_in_a_run_is_a_failed_verdict(monkeypatch, capsys):
     require_module("mujoco")
-    import conformance.runner as runner
+    import interchange.conformance.runner as runner
 
     def broken(*args, **kwargs):
         raise ValueError("an engine's own exception type")
@@ -189,7 +189,7 @@ def test_a_quantity_that_cannot_be_measured_fails_alone(monkeypatch, capsys):
     # An overdamped ring-down has no zero crossings: the ring-down quantities fail with the
     # reason, the trajectory comparisons are still judged.
     require_module("mujoco")
-    import conformance.runner as runner
+    import interchange.conformance.runner as runner
     from interchange.errors import AnalysisError
 
     def flat(times_s, signal):
@@ -224,7 +224,7 @@ def test_a_planted_defect_fails_the_run_and_is_recorded(tmp_path, capsys):
 
 def test_an_interrupted_run_leaves_a_readable_archive(tmp_path, monkeypatch, capsys):
     require_module("mujoco")
-    import conformance.runner as runner
+    import interchange.conformance.runner as runner
 
     real, calls = runner.run_one, []
 
@@ -312,7 +312,7 @@ def test_two_backends_are_compared_pairwise(capsys):
 def test_all_skips_unavailable_backends_with_the_reason(capsys, monkeypatch):
     require_module("mujoco")
     # An engine that does not import here: a registry entry whose module is missing.
-    monkeypatch.setitem(base.REGISTRY, "absent", ("backends.absent_engine_backend", "absent"))
+    monkeypatch.setitem(base.REGISTRY, "absent", ("interchange.backends.absent_engine_backend", "absent"))
     assert main(["conform", "--scenarios", "modes", "--format", "json"]) == 0
     captured = capsys.readouterr()
     out = json.loads(captured.out)
@@ -327,8 +327,8 @@ def test_all_skips_unavailable_backends_with_the_reason(capsys, monkeypatch):
 
 
 def test_conform_help_lists_the_scenarios_and_defects(capsys):
-    from conformance.defects import DEFECTS
-    from conformance.scenario import scenario_names
+    from interchange.conformance.defects import DEFECTS
+    from interchange.conformance.scenario import scenario_names
 
     with pytest.raises(SystemExit):
         main(["conform", "--help"])

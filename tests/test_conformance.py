@@ -9,12 +9,12 @@ from xml.etree import ElementTree as ET
 import numpy as np
 import pytest
 
-from conformance.budgets import load_budgets
-from conformance.junit import junit_xml
-from conformance.quantities import error_and_scale
-from conformance.runner import Verdict
-from conformance.scenario import default_scenarios, load_scenario, scenario_names
-from conformance.trajectory import Recording, resample, slerp, to_delivery_trajectory
+from interchange.conformance.budgets import load_budgets
+from interchange.conformance.junit import junit_xml
+from interchange.conformance.quantities import error_and_scale
+from interchange.conformance.runner import Verdict
+from interchange.conformance.scenario import default_scenarios, load_scenario, scenario_names
+from interchange.conformance.trajectory import Recording, resample, slerp, to_delivery_trajectory
 from interchange.errors import AnalysisError, DocumentError, InterchangeError
 from interchange.spatial import matrix_to_quat, quat_to_matrix, rot_z
 
@@ -195,7 +195,7 @@ def test_junit_has_one_case_per_verdict_and_failures_with_reasons():
 
 
 def test_equally_specific_entries_are_ambiguous_not_decided_by_file_order(tmp_path):
-    from conformance.budgets import AmbiguousBudgetError
+    from interchange.conformance.budgets import AmbiguousBudgetError
 
     budgets = _budgets(tmp_path, _entry("ring", backend="pybullet", value=0.5),
                        _entry("ring", backend="opensim", value=0.4))
@@ -206,8 +206,8 @@ def test_equally_specific_entries_are_ambiguous_not_decided_by_file_order(tmp_pa
 
 def test_a_pairwise_verdict_does_not_depend_on_the_order_of_the_backends(tmp_path):
     """Between two backends the relative budget's scale is the larger magnitude of the two."""
-    from backends.base import NumericalSettings
-    from conformance.runner import RunOutput, compare
+    from interchange.backends.base import NumericalSettings
+    from interchange.conformance.runner import RunOutput, compare
     from interchange.spatial import RigidTransform
 
     scenario = default_scenarios(["modes"])[0]

@@ -7,14 +7,14 @@ import dataclasses
 import numpy as np
 import pytest
 
-from interchange.driver_head import (DriverHeadParams, driver_head_meshes,
+from interchange.head.driver import (DriverHeadParams, driver_head_meshes,
                                      piecewise_ellipsoid_level, write_driver_head)
 from interchange.errors import ModelError
-from interchange.head_assembly import evaluate
-from interchange.head_document import head_fields
-from interchange.head_manifest import load_manifest
-from interchange.mesh_check import check_mesh
-from interchange.mesh_inertia import mesh_mass_properties
+from interchange.head.assembly import evaluate
+from interchange.head.document import head_fields
+from interchange.head.manifest import load_manifest
+from interchange.head.mesh_check import check_mesh
+from interchange.head.mesh_inertia import mesh_mass_properties
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,7 @@ import pytest
 
 from interchange import atomic_io, wire
 from interchange.cli import main
-from conformance.budgets import load_budgets
+from interchange.conformance.budgets import load_budgets
 from interchange.errors import (DocumentError, InterchangeError, JsonSyntaxError,
                                 UnknownWireVersionError)
 from tests.conftest import set_at
@@ -131,7 +131,7 @@ def test_validate_several_files_prints_a_list(tmp_path, capsys, fitting_example)
 
 def test_canonicalize_writes_golden_bytes(tmp_path):
     out = tmp_path / "c.json"
-    example = Path(sys.modules["interchange"].__file__).parent / "examples" / "fitting-report.json"
+    example = Path(sys.modules["interchange"].__file__).parent / "wire" / "examples" / "fitting-report.json"
     assert main(["canonicalize", str(example), "-o", str(out)]) == 0
     assert out.read_bytes() == (GOLDEN / "fitting-report.canonical.json").read_bytes()
 
@@ -146,7 +146,7 @@ def test_canonicalize_bad_input_writes_nothing(tmp_path, capsys, fitting_example
 
 
 def test_canonicalize_into_missing_directory_is_a_usage_error(tmp_path, capsys):
-    example = Path(sys.modules["interchange"].__file__).parent / "examples" / "fitting-report.json"
+    example = Path(sys.modules["interchange"].__file__).parent / "wire" / "examples" / "fitting-report.json"
     assert main(["canonicalize", str(example), "-o", str(tmp_path / "no" / "c.json")]) == 2
     assert "does not exist" in capsys.readouterr().err
 
@@ -268,7 +268,7 @@ def test_a_binary_stl_whose_header_overstates_its_triangles(tmp_path, capsys):
 ])
 def test_axes_can_be_typed_as_the_help_shows(tmp_path, capsys, argv):
     from tests.meshes import box
-    from interchange.mesh_io import write_obj
+    from interchange.head.mesh_io import write_obj
 
     v, f = box(100, 80, 40)
     write_obj(tmp_path / "box.obj", v, f)
@@ -280,7 +280,7 @@ def test_axes_can_be_typed_as_the_help_shows(tmp_path, capsys, argv):
 
 def test_a_bad_axis_names_the_option_and_the_forms(tmp_path, capsys):
     from tests.meshes import box
-    from interchange.mesh_io import write_obj
+    from interchange.head.mesh_io import write_obj
 
     v, f = box(100, 80, 40)
     write_obj(tmp_path / "box.obj", v, f)
@@ -293,7 +293,7 @@ def test_a_bad_axis_names_the_option_and_the_forms(tmp_path, capsys):
 
 # ------------------------------------------------------------------ one exit-code rule
 
-EXAMPLE_DOC = str(Path(__file__).resolve().parent.parent / "interchange" / "examples"
+EXAMPLE_DOC = str(Path(__file__).resolve().parent.parent / "interchange" / "wire" / "examples"
                   / "fitting-document.json")
 
 
@@ -315,7 +315,7 @@ EXAMPLE_DOC = str(Path(__file__).resolve().parent.parent / "interchange" / "exam
     (["canonicalize", EXAMPLE_DOC, "-o", "/"], 2),  # an output that is a directory
 ])
 def test_the_same_mistake_gets_the_same_exit_status(capsys, argv, status):
-    from backends.base import available_backends
+    from interchange.backends.base import available_backends
 
     if argv[0] == "conform" and "--budgets" in argv and not available_backends():
         pytest.skip("conform checks its engines before reading the budgets")

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from interchange.errors import DocumentError, InterchangeError
-from interchange.head_assembly import evaluate
-from interchange.head_document import head_fields
-from interchange.head_manifest import load_manifest
-from interchange.mesh_inertia import inertia_about_point, mesh_mass_properties
-from interchange.mesh_io import write_obj
+from interchange.head.assembly import evaluate
+from interchange.head.document import head_fields
+from interchange.head.manifest import load_manifest
+from interchange.head.mesh_inertia import inertia_about_point, mesh_mass_properties
+from interchange.head.mesh_io import write_obj
 from tests.meshes import box, box_inertia
 
 TI, W = 4430.0, 19300.0

@@ -12,7 +12,7 @@ import pytest
 
 from interchange import wire
 from interchange.cli import main
-from interchange.mesh_io import write_obj
+from interchange.head.mesh_io import write_obj
 from tests.conftest import require_module
 from tests.meshes import box, box_inertia
 

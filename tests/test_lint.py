@@ -6,12 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from interchange import beam_closed_form as cf
+from interchange.oracles import closed_form as cf
 from interchange import wire
-from interchange.club_beam import head_tip_body
-from interchange.lint import lint
-from interchange.lint.fitting_document import predicted_frequency_hz
-from interchange.lint.thresholds import thresholds
+from interchange.club.head_body import head_tip_body
+from interchange.wire.lint import lint
+from interchange.wire.lint.fitting_document import predicted_frequency_hz
+from interchange.wire.lint.thresholds import thresholds
 from interchange.spatial import mirror_inertia, mirror_vector
 from tests.conftest import crafted_club, example_json, set_at
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from interchange.mesh_check import MeshError, check_mesh, merge_identical_vertices
+from interchange.head.mesh_check import MeshError, check_mesh, merge_identical_vertices
 from tests.meshes import box
 
 

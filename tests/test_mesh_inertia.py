@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from interchange.mesh_inertia import inertia_about_point, mesh_mass_properties
+from interchange.head.mesh_inertia import inertia_about_point, mesh_mass_properties
 from interchange.spatial import quat_to_matrix
 from tests.conftest import require_module
 from tests.meshes import box, box_inertia, icosphere, prism, prism_inertia, tetrahedron
@@ -120,7 +120,7 @@ def _lumpy_mesh(seed: int = 1):
 
 
 def test_block_size_does_not_change_the_result(monkeypatch):
-    import interchange.mesh_inertia as mi
+    import interchange.head.mesh_inertia as mi
     v, f = _lumpy_mesh()
     whole = mesh_mass_properties(v, f, 4430.0)
     monkeypatch.setattr(mi, "CHUNK_FACES", 7)

@@ -12,8 +12,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from interchange import canonical_json, wire
-from interchange.models import DeliveryTrajectory, FittingDocument, FittingReport
+from interchange.wire import canonical_json
+
+from interchange import wire
+from interchange.wire.models import DeliveryTrajectory, FittingDocument, FittingReport
 from interchange.units import CC, CPM, DEG, G, G_CM2, G_PER_M, INCH, M_PER_G, MM, PCT, RPM, RPM_PER_DEG
 from tests.conftest import EXAMPLE_NAMES, example_json
 
@@ -90,7 +92,7 @@ def test_canonical_dump_is_identical_across_processes(tmp_path):
         "import sys; from interchange import wire\n"
         "from importlib import resources\n"
         "for n in ('fitting-document', 'delivery-trajectory', 'fitting-report'):\n"
-        "    p = resources.files('interchange.examples') / (n + '.json')\n"
+        "    p = resources.files('interchange.wire.examples') / (n + '.json')\n"
         "    sys.stdout.buffer.write(wire.dump_bytes(wire.loads(p.read_text('utf-8'))))\n"
     )
     outputs = []

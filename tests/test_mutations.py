@@ -10,10 +10,10 @@ from pathlib import Path
 
 import pytest
 
-from conformance.budgets import load_budgets
-from conformance.defects import DEFECTS
-from conformance.mutations import DEFAULT_PAIRS, run_mutation
-from conformance.scenario import default_scenarios
+from interchange.conformance.budgets import load_budgets
+from interchange.conformance.defects import DEFECTS
+from interchange.conformance.mutations import DEFAULT_PAIRS, run_mutation
+from interchange.conformance.scenario import default_scenarios
 from tests.conftest import require_module
 
 ENGINE_MODULES = {"mujoco": "mujoco", "dart": "dartpy", "opensim": "opensim",
@@ -67,7 +67,7 @@ def test_the_documented_table_lists_every_defect_and_pair():
 @pytest.mark.slow
 def test_the_documented_margins_are_this_runs(harness):
     """Runs after the parametrised test (same module): each documented error/budget is the
-    measured one to 2 % (the table is regenerated with python -m conformance.mutations)."""
+    measured one to 2 % (the table is regenerated with python -m interchange.conformance.mutations)."""
     if not RESULTS:
         pytest.skip("needs the parametrised test's runs (run the whole module)")
     rows = _documented_rows()

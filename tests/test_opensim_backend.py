@@ -8,11 +8,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from backends import base
-from backends.base import SimulationError
+from interchange.backends import base
+from interchange.backends.base import SimulationError
 from interchange import wire
-from interchange.club_model import build_club_model
-from interchange.rigs import CantileverRig, DrivenRig, FreeVibrationRig
+from interchange.club.model import build_club_model
+from interchange.club.rigs import CantileverRig, DrivenRig, FreeVibrationRig
+from interchange.club.plant import build_plant
 from tests.conftest import example_json, require_module
 
 N = 20
@@ -26,7 +27,7 @@ def _plant(name: str, rig):
     require_module({"opensim": "opensim", "mujoco": "mujoco"}[name])
     doc = _doc()
     model = build_club_model(doc, segments=N, root_m=rig.root_m)
-    return base.get_backend(name).build(model, rig)
+    return build_plant(base.get_backend(name), model, rig)
 
 
 def _rotation(axis: int, angle: float) -> np.ndarray:
@@ -66,8 +67,9 @@ def test_the_model_serialises_and_reloads_to_the_same_mass_matrix(tmp_path):
     import opensim as osim
 
     plant = _plant("opensim", CantileverRig(0.127))
+    plant.set_tip_load(np.array([1.0, 0.0, 0.0]), np.zeros(3))  # its actuators are made on first use
     path = tmp_path / "club.osim"
-    plant.to_osim_xml(str(path))
+    plant.tree_plant.engine.to_osim_xml(str(path))
     reloaded = osim.Model(str(path))
     state = reloaded.initSystem()
     matrix = osim.Matrix()
@@ -133,7 +135,7 @@ def test_mujoco_converges_to_opensims_answer_at_first_order():
     # The lead/lag of a step-torqued free club after 0.2 s: MuJoCo's error against OpenSim
     # halves with each halving of its step, and its Richardson extrapolation meets OpenSim's
     # answer (measured: OpenSim −6.7143 mm, MuJoCo extrapolated −6.7127 mm).
-    from backends.base import NumericalSettings
+    from interchange.backends.base import NumericalSettings
 
     doc = _doc()
     torque = np.array([0.1, 0.0, 0.2])
@@ -141,7 +143,7 @@ def test_mujoco_converges_to_opensims_answer_at_first_order():
     def lead_lag(name, settings=None):
         require_module(name)
         model = build_club_model(doc, segments=N, root_m=doc.grip.length_m)
-        plant = base.get_backend(name).build(model, DrivenRig(doc.grip.length_m), settings)
+        plant = build_plant(base.get_backend(name), model, DrivenRig(doc.grip.length_m), settings)
         plant.set_grip_load(np.zeros(3), torque)
         plant.advance_to(0.2)
         return plant.shaft_deflection().lead_lag_m

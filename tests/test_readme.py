@@ -7,9 +7,9 @@ import json
 import re
 from pathlib import Path
 
-from conformance.runner import planned_comparisons
-from conformance.scenario import default_scenarios
-from interchange.driver_head import write_driver_head
+from interchange.conformance.runner import planned_comparisons
+from interchange.conformance.scenario import default_scenarios
+from interchange.head.driver import write_driver_head
 
 ROOT = Path(__file__).resolve().parent.parent
 README = (ROOT / "README.md").read_text(encoding="utf-8")

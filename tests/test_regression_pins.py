@@ -10,14 +10,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from backends import base
+from interchange.backends import base
 from interchange import wire
-from interchange.club_model import build_club_model
-from interchange.driver_head import write_driver_head
-from interchange.head_assembly import evaluate
-from interchange.head_document import head_fields
-from interchange.head_manifest import load_manifest
-from interchange.rigs import DrivenRig
+from interchange.club.model import build_club_model
+from interchange.head.driver import write_driver_head
+from interchange.head.assembly import evaluate
+from interchange.head.document import head_fields
+from interchange.head.manifest import load_manifest
+from interchange.club.rigs import DrivenRig
+from interchange.club.plant import build_plant
 from tests.conftest import example_json, require_module
 
 
@@ -45,7 +46,7 @@ def test_pin_the_driven_clubs_deflection(name, module, lead_lag_mm, twist_rad):
     require_module(module)
     doc = wire.from_json(example_json("golf-club/fitting-document/v1"))
     model = build_club_model(doc, segments=20, root_m=doc.grip.length_m)
-    plant = base.get_backend(name).build(model, DrivenRig(doc.grip.length_m))
+    plant = build_plant(base.get_backend(name), model, DrivenRig(doc.grip.length_m))
     plant.set_grip_load(np.zeros(3), np.array([0.1, 0.0, 0.2]))
     plant.advance_to(0.2)
     d = plant.shaft_deflection()

@@ -7,7 +7,7 @@ import pytest
 
 from interchange import wire
 from interchange.errors import DocumentError
-from interchange.validation import SCHEMA_FILES, schema_for
+from interchange.wire.validation import SCHEMA_FILES, schema_for
 from tests.conftest import delete_at, example_json, set_at
 
 FD, DT, FR = ("golf-club/fitting-document/v1", "swing-sim/delivery-trajectory/v1",

@@ -9,12 +9,14 @@ from typing import Any
 
 import numpy as np
 
-from interchange import canonical_json, wire
-from interchange.club_model import DEFAULT_DAMPING_ALPHA_S, MAX_SEGMENTS, build_club_model
+from interchange.wire import canonical_json
+
+from interchange import wire
+from interchange.club.model import DEFAULT_DAMPING_ALPHA_S, MAX_SEGMENTS, build_club_model
 from interchange.cli.options import parse_xyz
 from interchange.errors import EngineLimitError, InterchangeError, UsageError
-from interchange.models.fitting_document import FittingDocument
-from interchange.rigs import CantileverRig
+from interchange.wire.models.fitting_document import FittingDocument
+from interchange.club.rigs import CantileverRig
 
 __all__ = ["cmd_modal", "cmd_static", "cmd_backends"]
 
@@ -38,12 +40,13 @@ def _clamp_m(args: argparse.Namespace, doc: FittingDocument) -> float:
 
 
 def _plant(args: argparse.Namespace, doc: FittingDocument, clamp: float):
-    from backends.base import get_backend
+    from interchange.backends.base import get_backend
+    from interchange.club.plant import build_plant
 
     backend = get_backend(args.backend)
     model = build_club_model(doc, segments=args.segments, root_m=clamp)
     try:
-        return backend, backend.build(model, CantileverRig(clamp))
+        return backend, build_plant(backend, model, CantileverRig(clamp))
     except EngineLimitError as exc:  # --segments beyond what this engine holds: the option
         raise UsageError(str(exc)) from None
 
@@ -72,8 +75,8 @@ def _modal_json(answer, alpha: float | None) -> dict[str, Any]:
 
 
 def cmd_modal(args: argparse.Namespace) -> int:
-    from conformance.oracles import fe_modal
-    from conformance.procedures import modal_response
+    from interchange.conformance.oracles import fe_modal
+    from interchange.conformance.procedures import modal_response
 
     doc = _document(args.document)
     clamp = _clamp_m(args, doc)
@@ -116,8 +119,8 @@ def _static_json(displacement_m, rotation_rad, deflection=None) -> dict[str, Any
 
 
 def cmd_static(args: argparse.Namespace) -> int:
-    from conformance.oracles import fe_static
-    from conformance.procedures import static_response
+    from interchange.conformance.oracles import fe_static
+    from interchange.conformance.procedures import static_response
 
     doc = _document(args.document)
     clamp = _clamp_m(args, doc)
@@ -162,7 +165,7 @@ def cmd_static(args: argparse.Namespace) -> int:
 
 
 def cmd_backends(args: argparse.Namespace) -> int:
-    from backends.base import backend_status
+    from interchange.backends.base import backend_status
 
     rows = backend_status()
     if args.format == "json":

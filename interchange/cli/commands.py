@@ -10,15 +10,17 @@ from importlib import metadata, resources
 from pathlib import Path
 from typing import Any
 
-from interchange import canonical_json, wire
+from interchange.wire import canonical_json
+
+from interchange import wire
 from interchange._version import __version__
 from interchange.atomic_io import atomic_write_bytes
 from interchange.cli.options import write_output
 from interchange.errors import (DocumentError, InterchangeError, JsonSyntaxError,
                                 UnknownWireVersionError, UsageError)
-from interchange.jsonio import read_json_file
-from interchange.lint import Finding, lint, sort_findings
-from interchange.lint.findings import from_violation
+from interchange.wire.jsonio import read_json_file
+from interchange.wire.lint import Finding, lint, sort_findings
+from interchange.wire.lint.findings import from_violation
 
 __all__ = ["cmd_validate", "cmd_canonicalize", "cmd_schema", "cmd_examples", "cmd_version",
            "validate_file"]
@@ -99,7 +101,7 @@ def cmd_schema(args: argparse.Namespace) -> int:
 
 
 def _examples() -> list[tuple[str, bytes]]:
-    root = resources.files("interchange.examples")
+    root = resources.files("interchange.wire.examples")
     return sorted((p.name, p.read_bytes()) for p in root.iterdir() if p.name.endswith(".json"))
 
 
@@ -145,7 +147,7 @@ _DISTRIBUTION = {"dart": "dartpy"}
 def cmd_version(args: argparse.Namespace) -> int:
     info: dict[str, Any] = {"interchange": __version__, "python": platform.python_version()}
     info.update({name: _dist_version(name) for name in _CORE})
-    from backends.base import REGISTRY
+    from interchange.backends.base import REGISTRY
 
     info["engines"] = {name: _dist_version(_DISTRIBUTION.get(name, name)) for name in REGISTRY}
     info["wire_versions"] = list(wire.SUPPORTED_VERSIONS)

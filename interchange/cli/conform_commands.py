@@ -1,5 +1,5 @@
 """Handlers of ``interchange conform`` and ``interchange archive info|export``: parse, call the
-library (:func:`conformance.runner.run_suite`, :mod:`conformance.archive`), format."""
+library (:func:`interchange.conformance.runner.run_suite`, :mod:`interchange.conformance.archive`), format."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import sys
 from dataclasses import dataclass
 from typing import Any
 
-from interchange import canonical_json
+from interchange.wire import canonical_json
 from interchange.atomic_io import atomic_write_bytes
 from interchange.cli.options import check_output_path, write_output
 from interchange.errors import UsageError
@@ -59,7 +59,7 @@ class _Setup:
 
 
 def _backends(args: argparse.Namespace) -> tuple[list[str], list[dict[str, str]]]:
-    from backends.base import REGISTRY, available_backends, get_backend, skipped_backends
+    from interchange.backends.base import REGISTRY, available_backends, get_backend, skipped_backends
 
     if args.backends in (None, "all"):
         names, skipped = available_backends(), skipped_backends()
@@ -81,8 +81,8 @@ def _backends(args: argparse.Namespace) -> tuple[list[str], list[dict[str, str]]
 
 
 def _planted(args: argparse.Namespace, names: list[str]) -> dict:
-    from backends.base import get_backend
-    from conformance.defects import get_defect
+    from interchange.backends.base import get_backend
+    from interchange.conformance.defects import get_defect
 
     defects = {}
     for text in args.plant_defect or []:
@@ -104,8 +104,8 @@ def _planted(args: argparse.Namespace, names: list[str]) -> dict:
 
 
 def _setup(args: argparse.Namespace) -> _Setup:
-    from conformance.budgets import default_budgets_path, load_budgets
-    from conformance.scenario import default_scenarios
+    from interchange.conformance.budgets import default_budgets_path, load_budgets
+    from interchange.conformance.scenario import default_scenarios
 
     names, skipped = _backends(args)
     defects = _planted(args, names)
@@ -176,11 +176,11 @@ def _usage_table(uses, max_factor: float) -> str:
 
 
 def cmd_conform(args: argparse.Namespace) -> int:
-    from backends.base import get_backend
-    from conformance.archive import ArchiveWriter
-    from conformance.budgets import budget_usage
-    from conformance.junit import junit_xml
-    from conformance.runner import run_suite
+    from interchange.backends.base import get_backend
+    from interchange.conformance.archive import ArchiveWriter
+    from interchange.conformance.budgets import budget_usage
+    from interchange.conformance.junit import junit_xml
+    from interchange.conformance.runner import run_suite
 
     setup = _setup(args)
     for row in setup.skipped:
@@ -247,7 +247,7 @@ def cmd_conform(args: argparse.Namespace) -> int:
 
 
 def cmd_archive_info(args: argparse.Namespace) -> int:
-    from conformance.archive import archive_info
+    from interchange.conformance.archive import archive_info
 
     info = archive_info(args.archive)
     if args.format == "json":
@@ -271,7 +271,7 @@ def cmd_archive_info(args: argparse.Namespace) -> int:
 
 
 def cmd_archive_export(args: argparse.Namespace) -> int:
-    from conformance.archive import export_trajectory
+    from interchange.conformance.archive import export_trajectory
 
     data = export_trajectory(args.archive, args.scenario, args.backend)
     write_output(data, args.output)

@@ -10,17 +10,19 @@ from typing import Any
 
 import numpy as np
 
-from interchange import canonical_json, wire
-from interchange.driver_head import DriverHeadParams, write_driver_head
+from interchange.wire import canonical_json
+
+from interchange import wire
+from interchange.head.driver import DriverHeadParams, write_driver_head
 from interchange.cli.options import parse_xyz
 from interchange.errors import UsageError
-from interchange.head_assembly import HeadResult, evaluate, head_rotation_from_mesh
-from interchange.head_document import head_fields, update_document
-from interchange.head_manifest import (LENGTH_UNITS, HeadFrameSpec, Manifest, axes_from_option,
+from interchange.head.assembly import HeadResult, evaluate, head_rotation_from_mesh
+from interchange.head.document import head_fields, update_document
+from interchange.head.manifest import (LENGTH_UNITS, HeadFrameSpec, Manifest, axes_from_option,
                                        load_manifest, single_mesh_manifest)
-from interchange.materials import MATERIALS, check_density, check_head_mass
-from interchange.mesh_io import MESH_SUFFIXES
-from interchange.models.fitting_document import FittingDocument
+from interchange.head.materials import MATERIALS, check_density, check_head_mass
+from interchange.head.mesh_io import MESH_SUFFIXES
+from interchange.wire.models.fitting_document import FittingDocument
 
 __all__ = ["cmd_inertia", "cmd_driver_head", "result_to_json"]
 

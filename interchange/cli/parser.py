@@ -6,9 +6,9 @@ import argparse
 
 from interchange._version import __version__
 from interchange.cli import club_commands, commands, conform_commands, inertia_commands
-from interchange.club_beam import FREQUENCY_CLAMP_M
-from interchange.club_model import DEFAULT_SEGMENTS
-from interchange.materials import MATERIALS
+from interchange.club.rigs import FREQUENCY_CLAMP_M
+from interchange.club.model import DEFAULT_SEGMENTS
+from interchange.head.materials import MATERIALS
 
 __all__ = ["build_parser"]
 
@@ -29,8 +29,8 @@ def _add_club_options(p: argparse.ArgumentParser) -> None:
 
 
 def _conform_epilog() -> str:
-    from conformance.defects import DEFECTS
-    from conformance.scenario import scenario_names
+    from interchange.conformance.defects import DEFECTS
+    from interchange.conformance.scenario import scenario_names
 
     lines = ["bundled scenarios: " + ", ".join(scenario_names()), "", "planted defects:"]
     lines += [f"  {d.name:<30} {d.summary}" for d in DEFECTS.values()]

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from interchange.models._mapping import nested, nested_list, number, raw, text
+from interchange.wire.models._mapping import nested, nested_list, number, raw, text
 from interchange.units import DEG, M_PER_G, MM, PCT, RPM, RPM_PER_DEG
 
 __all__ = ["FittingReport", "PlayerProfile", "Candidate", "DeliveryAtImpact", "ImpactLocation",

@@ -3,7 +3,7 @@
 ``load(path)`` returns the typed model of whichever supported format the file declares in
 ``wire_version``; every failure is an :class:`~interchange.errors.InterchangeError` naming the
 file, the JSON pointer, the constraint and the value. ``dump_bytes(model)`` is canonical: the
-same model gives the same bytes in any process (see :mod:`interchange.canonical_json`).
+same model gives the same bytes in any process (see :mod:`interchange.wire.canonical_json`).
 """
 
 from __future__ import annotations
@@ -12,13 +12,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Union
 
-from interchange import canonical_json
+from interchange.wire import canonical_json
 from interchange.atomic_io import atomic_write_bytes
 from interchange.errors import DocumentError, UnknownWireVersionError, Violation
-from interchange.jsonio import parse_json, read_json_file
-from interchange.models import DeliveryTrajectory, FittingDocument, FittingReport
-from interchange.models._mapping import from_wire, to_wire
-from interchange.validation import SCHEMA_FILES, schema_for, schema_violations, semantic_violations
+from interchange.wire.jsonio import parse_json, read_json_file
+from interchange.wire.models import DeliveryTrajectory, FittingDocument, FittingReport
+from interchange.wire.models._mapping import from_wire, to_wire
+from interchange.wire.validation import SCHEMA_FILES, schema_for, schema_violations, semantic_violations
 
 __all__ = ["WireFormat", "FORMATS", "SUPPORTED_VERSIONS", "Document", "load", "loads",
            "from_json", "to_json", "dump_bytes", "dump_text", "write", "resolve_format",

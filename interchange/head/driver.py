@@ -24,11 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from interchange import canonical_json
+from interchange.wire import canonical_json
 from interchange.atomic_io import atomic_write_bytes
 from interchange.errors import ModelError
-from interchange.mesh_check import signed_volume
-from interchange.mesh_io import obj_bytes
+from interchange.head.mesh_check import signed_volume
+from interchange.head.mesh_io import obj_bytes
 
 __all__ = ["DriverHeadParams", "DriverHeadMeshes", "driver_head_meshes", "write_driver_head",
            "piecewise_ellipsoid_level"]

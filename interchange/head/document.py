@@ -19,8 +19,8 @@ import numpy as np
 from interchange import wire
 from interchange.atomic_io import atomic_write_bytes
 from interchange.errors import InterchangeError
-from interchange.head_assembly import HeadResult, document_rotation_from_mesh
-from interchange.models.fitting_document import CgOffset, FittingDocument, HeadInertia
+from interchange.head.assembly import HeadResult, document_rotation_from_mesh
+from interchange.wire.models.fitting_document import CgOffset, FittingDocument, HeadInertia
 from interchange.units import CC, G, G_CM2, MM
 
 __all__ = ["WIRE_RESOLUTION", "head_fields", "update_document", "head_in_document_axes"]

@@ -12,7 +12,7 @@ from typing import Any, Literal, Mapping
 
 import numpy as np
 
-from interchange.models._mapping import nested, nested_list, number, raw, text
+from interchange.wire.models._mapping import nested, nested_list, number, raw, text
 from interchange.units import CC, CPM, DEG, G, G_CM2, G_PER_M, INCH, MM
 
 __all__ = ["FittingDocument", "ClubMetadata", "Head", "CgOffset", "HeadInertia", "Shaft",

@@ -3,8 +3,8 @@
 Load them with :func:`interchange.wire.load`; dump with :func:`interchange.wire.dump_bytes`.
 """
 
-from interchange.models.delivery_trajectory import DeliveryTrajectory
-from interchange.models.fitting_document import FittingDocument
-from interchange.models.fitting_report import FittingReport
+from interchange.wire.models.delivery_trajectory import DeliveryTrajectory
+from interchange.wire.models.fitting_document import FittingDocument
+from interchange.wire.models.fitting_report import FittingReport
 
 __all__ = ["DeliveryTrajectory", "FittingDocument", "FittingReport"]

@@ -1,7 +1,7 @@
 """Reading triangle meshes (STL ASCII/binary, OBJ, PLY via trimesh) and writing OBJ exactly.
 
 Meshes are read without trimesh's processing (no merging, reordering or repair), so what is
-integrated is what the file holds; :mod:`interchange.mesh_check` then merges bit-identical
+integrated is what the file holds; :mod:`interchange.head.mesh_check` then merges bit-identical
 vertices and checks the surface. OBJ output writes each coordinate as the shortest decimal that
 reads back as the same float64, so a written mesh integrates to the same bits.
 """
@@ -15,7 +15,7 @@ import numpy as np
 
 from interchange.atomic_io import atomic_write_bytes
 from interchange.errors import InterchangeError
-from interchange.jsonio import check_file_size
+from interchange.wire.jsonio import check_file_size
 
 __all__ = ["MESH_SUFFIXES", "read_mesh", "obj_bytes", "write_obj", "MAX_MESH_BYTES"]
 

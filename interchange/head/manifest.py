@@ -18,9 +18,9 @@ from typing import Any, Literal, Sequence
 import numpy as np
 
 from interchange.errors import DocumentError, Violation
-from interchange.jsonio import pointer_join, read_json_file, read_toml_file
-from interchange.materials import MATERIALS
-from interchange.validation import schema_violations
+from interchange.wire.jsonio import pointer_join, read_json_file, read_toml_file
+from interchange.head.materials import MATERIALS
+from interchange.wire.validation import schema_violations
 
 __all__ = ["MANIFEST_VERSION", "LENGTH_UNITS", "PartSpec", "HeadFrameSpec", "Manifest",
            "load_manifest", "parse_manifest", "single_mesh_manifest", "parse_axis",

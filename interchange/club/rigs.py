@@ -19,10 +19,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from interchange.club_beam import FREQUENCY_CLAMP_M
 from interchange.errors import ModelError
 
-__all__ = ["CantileverRig", "FreeVibrationRig", "DrivenRig", "Rig"]
+__all__ = ["CantileverRig", "FreeVibrationRig", "DrivenRig", "Rig", "FREQUENCY_CLAMP_M"]
+
+#: The 5 in (127 mm) butt clamp of shaft frequency analysers: the clamped rigs' default.
+FREQUENCY_CLAMP_M = 0.127
 
 
 class _Clamped:
@@ -49,7 +51,7 @@ class CantileverRig(_Clamped):
 
 @dataclass(frozen=True)
 class FreeVibrationRig(_Clamped):
-    """The clamped club released from a tip load (:func:`conformance.procedures.ring_down`)."""
+    """The clamped club released from a tip load (:func:`interchange.conformance.procedures.ring_down`)."""
 
     clamp_m: float = FREQUENCY_CLAMP_M
     name: str = "free_vibration"

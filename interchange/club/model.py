@@ -9,7 +9,7 @@ Built from a fitting document and a discretisation (docs/club-model.md):
 * **Segments.** The flexible span [root_m, L] is cut into N equal rigid segments at nodes
   s_0 = root_m … s_N = L. Mass, CG and inertia of each come from λ(s) (plus the grip's mass,
   spread uniformly over its length) and the thin-tube polar mass j(s) of
-  :class:`~interchange.shaft_profile.ShaftProfile`; transverse inertia ∫λ(s−s_c)² ds + ½∫j ds.
+  :class:`~interchange.club.shaft_profile.ShaftProfile`; transverse inertia ∫λ(s−s_c)² ds + ½∫j ds.
 * **Joints.** A three-axis rotational spring at every node, N + 1 in all: the root joint (node
   0) carries the compliance of the half segment after it, the tip joint (node N, between the
   last segment and the head) that of the half segment before it, interior joints the half
@@ -26,7 +26,7 @@ Built from a fitting document and a discretisation (docs/club-model.md):
   mode of angular frequency ω is ζ = α ω / 2 (reported by ``interchange modal``).
 * **Head.** A rigid body rigidly attached after the tip joint, with the document's mass, CG
   offset (from the shaft axis at the tip) and full inertia tensor, oriented by lie, handedness
-  and the hosel adapter (:func:`interchange.club_beam.head_tip_body`).
+  and the hosel adapter (:func:`interchange.club.head_body.head_tip_body`).
 """
 
 from __future__ import annotations
@@ -35,11 +35,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from interchange.beam_fe import TipBody
-from interchange.club_beam import head_tip_body
+from interchange.club.head_body import HeadBody, head_tip_body
 from interchange.errors import ModelError
-from interchange.models.fitting_document import FittingDocument
-from interchange.shaft_profile import ShaftProfile, club_linear_mass
+from interchange.wire.models.fitting_document import FittingDocument
+from interchange.club.shaft_profile import ShaftProfile, club_linear_mass
 from interchange.spatial import head_in_tip_frame
 
 __all__ = ["RigidPart", "SpringJoint", "ClubModel", "build_club_model", "DEFAULT_SEGMENTS",
@@ -94,7 +93,7 @@ class ClubModel:
     root: RigidPart
     segments: tuple[RigidPart, ...]
     joints: tuple[SpringJoint, ...]
-    head: TipBody
+    head: HeadBody
     damping_alpha_s: float
     #: Orientation of the head frame H in the tip frame (lie, handedness, hosel adapter).
     head_rotation_in_tip: np.ndarray

@@ -5,11 +5,11 @@ from __future__ import annotations
 import re
 from typing import Any
 
-from interchange.jsonio import pointer_join
-from interchange.lint.findings import Finding
-from interchange.lint.thresholds import thresholds
-from interchange.models.delivery_trajectory import DeliveryTrajectory
-from interchange.models.fitting_report import FittingReport
+from interchange.wire.jsonio import pointer_join
+from interchange.wire.lint.findings import Finding
+from interchange.wire.lint.thresholds import thresholds
+from interchange.wire.models.delivery_trajectory import DeliveryTrajectory
+from interchange.wire.models.fitting_report import FittingReport
 
 __all__ = ["lint_delivery_trajectory", "lint_fitting_report", "lint_text"]
 

@@ -10,26 +10,13 @@ the linear frequencies of a cantilever).
 
 from __future__ import annotations
 
-from interchange.beam_fe import BeamModel, TipBody
-from interchange.models.fitting_document import FittingDocument
-from interchange.shaft_profile import ShaftProfile, club_linear_mass
-from interchange.spatial import cg_offset_in_head, document_inertia_to_head, head_in_tip_frame
+from interchange.club.head_body import head_tip_body
+from interchange.club.rigs import FREQUENCY_CLAMP_M
+from interchange.oracles.beam_fe import BeamModel, TipBody
+from interchange.wire.models.fitting_document import FittingDocument
+from interchange.club.shaft_profile import ShaftProfile, club_linear_mass
 
-__all__ = ["FREQUENCY_CLAMP_M", "head_tip_body", "club_beam_model"]
-
-FREQUENCY_CLAMP_M = 0.127  # 5 in butt clamp of shaft frequency analysers
-
-
-def head_tip_body(doc: FittingDocument) -> TipBody:
-    """The head as a rigid body at the shaft tip, in butt-frame (= tip-frame) coordinates."""
-    head, hand, adapter = doc.head, doc.metadata.handedness, doc.hosel_adapter
-    r_th = head_in_tip_frame(hand, head.nominal_lie_rad, adapter.loft_delta_rad,
-                             adapter.lie_delta_rad, adapter.face_angle_delta_rad)
-    cg = head.cg_offset_from_hosel
-    r_h = cg_offset_in_head(cg.depth_rearward_m, cg.toeward_m, cg.up_m, hand)
-    i_h = document_inertia_to_head(head.inertia_cg.matrix_in_document_frame(), hand)
-    return TipBody(mass_kg=head.mass_kg, cg_from_tip_in_butt_m=r_th @ r_h,
-                   inertia_cg_in_butt_kg_m2=r_th @ i_h @ r_th.T)
+__all__ = ["club_beam_model", "tip_body"]
 
 
 def club_beam_model(doc: FittingDocument, clamp_m: float = FREQUENCY_CLAMP_M,
@@ -42,6 +29,12 @@ def club_beam_model(doc: FittingDocument, clamp_m: float = FREQUENCY_CLAMP_M,
         length_m=doc.shaft.total_length_m, clamp_m=clamp_m, ei_nm2=profile.ei_nm2,
         gj_nm2=profile.gj_nm2, linear_mass_kg_m=linear_mass,
         polar_mass_kg_m=profile.polar_mass_kg_m,
-        tip=head_tip_body(doc) if include_head else None,
+        tip=tip_body(doc) if include_head else None,
         breakpoints_m=breakpoints,
     )
+
+
+def tip_body(doc: FittingDocument) -> TipBody:
+    """The FE model's rigid tip body: the club model's head (:func:`head_tip_body`)."""
+    head = head_tip_body(doc)
+    return TipBody(head.mass_kg, head.cg_from_tip_in_butt_m, head.inertia_cg_in_butt_kg_m2)

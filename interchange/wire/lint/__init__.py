@@ -8,10 +8,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from interchange.lint.findings import SEVERITY_ORDER, Finding
-from interchange.lint.fitting_document import lint_fitting_document
-from interchange.lint.other_formats import lint_delivery_trajectory, lint_fitting_report, lint_text
-from interchange.models import DeliveryTrajectory, FittingDocument, FittingReport
+from interchange.wire.lint.findings import SEVERITY_ORDER, Finding
+from interchange.wire.lint.fitting_document import lint_fitting_document
+from interchange.wire.lint.other_formats import lint_delivery_trajectory, lint_fitting_report, lint_text
+from interchange.wire.models import DeliveryTrajectory, FittingDocument, FittingReport
 
 __all__ = ["lint", "Finding", "sort_findings"]
 

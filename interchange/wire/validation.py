@@ -19,7 +19,7 @@ from typing import Any, Callable
 import jsonschema
 
 from interchange.errors import Violation
-from interchange.jsonio import pointer_join
+from interchange.wire.jsonio import pointer_join
 
 __all__ = ["QUATERNION_NORM_TOLERANCE", "schema_for", "schema_violations", "semantic_violations",
            "SCHEMA_FILES"]
@@ -51,7 +51,7 @@ def _schema_text(name: str) -> str:
     try:
         return resources.files("interchange.schemas").joinpath(name).read_text(encoding="utf-8")
     except ModuleNotFoundError:
-        source_tree = Path(__file__).resolve().parent.parent / "schemas"
+        source_tree = Path(__file__).resolve().parents[2] / "schemas"
         return (source_tree / name).read_text(encoding="utf-8")
 
 

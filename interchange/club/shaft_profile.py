@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from interchange.models.fitting_document import Shaft
+from interchange.wire.models.fitting_document import Shaft
 
 __all__ = ["ShaftProfile", "BUTT_OUTER_DIAMETER_M", "TIP_OUTER_DIAMETER_M",
            "club_linear_mass"]

@@ -12,12 +12,13 @@ import math
 
 import numpy as np
 
-from interchange.beam_fe import modes
-from interchange.club_beam import club_beam_model, head_tip_body
-from interchange.lint.findings import Finding
-from interchange.lint.thresholds import thresholds
-from interchange.models.fitting_document import FittingDocument
-from interchange.shaft_profile import ShaftProfile
+from interchange.oracles.beam_fe import modes
+from interchange.club.head_body import head_tip_body
+from interchange.oracles.club_beam import club_beam_model
+from interchange.wire.lint.findings import Finding
+from interchange.wire.lint.thresholds import thresholds
+from interchange.wire.models.fitting_document import FittingDocument
+from interchange.club.shaft_profile import ShaftProfile
 from interchange.units import CPM, G, G_CM2, MM
 
 __all__ = ["lint_fitting_document", "predicted_frequency_hz"]

@@ -1,7 +1,7 @@
 """Mass properties of a multi-part clubhead and the fitting document's ``head`` block from them.
 
-Each mesh part is read, scaled to metres, checked (:mod:`interchange.mesh_check`) and
-integrated once at unit density (:mod:`interchange.mesh_inertia`); its mass properties are then
+Each mesh part is read, scaled to metres, checked (:mod:`interchange.head.mesh_check`) and
+integrated once at unit density (:mod:`interchange.head.mesh_inertia`); its mass properties are then
 the density times those integrals, a cavity's with its host's density and a minus sign. The head
 is the superposition of the parts (masses add, first moments add, inertias add after the
 parallel-axis shift to the common CG), so parts must not overlap except a cavity inside its
@@ -17,11 +17,11 @@ from pathlib import Path
 import numpy as np
 
 from interchange.errors import InterchangeError
-from interchange.head_manifest import LENGTH_UNITS, HeadFrameSpec, Manifest, PartSpec
-from interchange.materials import check_density
-from interchange.mesh_check import CheckedMesh, check_mesh
-from interchange.mesh_inertia import MassProperties, inertia_about_point, mesh_mass_properties
-from interchange.mesh_io import read_mesh
+from interchange.head.manifest import LENGTH_UNITS, HeadFrameSpec, Manifest, PartSpec
+from interchange.head.materials import check_density
+from interchange.head.mesh_check import CheckedMesh, check_mesh
+from interchange.head.mesh_inertia import MassProperties, inertia_about_point, mesh_mass_properties
+from interchange.head.mesh_io import read_mesh
 from interchange.spatial import toe_sign
 
 __all__ = ["PartResult", "HeadResult", "evaluate", "superpose", "head_rotation_from_mesh",

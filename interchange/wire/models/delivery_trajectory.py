@@ -11,7 +11,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from interchange.models._mapping import nested, nested_list, number, raw, text, text_list, vector
+from interchange.wire.models._mapping import nested, nested_list, number, raw, text, text_list, vector
 from interchange.units import DEG, MM
 
 __all__ = ["DeliveryTrajectory", "EngineMetadata", "ReferenceFrames", "TrajectorySample",

@@ -13,7 +13,7 @@ __all__ = ["thresholds"]
 @functools.cache
 def thresholds() -> dict[str, Any]:
     """The thresholds table; every section has a ``reason``."""
-    text = resources.files("interchange.lint").joinpath("thresholds.toml").read_text("utf-8")
+    text = resources.files("interchange.wire.lint").joinpath("thresholds.toml").read_text("utf-8")
     table = tomllib.loads(text)
     missing = [name for name, section in table.items() if "reason" not in section]
     if missing:

@@ -1,0 +1,298 @@
+"""The engine-neutral plant: one :class:`~interchange.multibody.tree.MultibodyTree` built in one
+engine, with everything that is the same in every engine done once, here.
+
+An adapter (one module per engine) only builds the tree in its engine, steps it, and reads raw
+state: the :class:`Engine` protocol. :class:`TreePlant` owns the rest:
+
+* **loads**: a force at a named frame's origin and a torque, both in world axes, held until
+  changed (zero-order hold), and the generalised forces of the tree's actuated axes (inputs);
+* **time**, counted in whole steps of the declared time step for a fixed-step engine (an
+  engine's own clock accumulates round-off), or the engine's own for a variable-step one;
+* **non-finite checks** after every advance, raising :class:`~interchange.errors.SimulationError`
+  (engine-specific checks, such as MuJoCo's bad-acceleration warning, stay in the adapters);
+* **settling** to a static equilibrium: near-critical damping (α = SETTLE_DAMPING_ALPHA_S)
+  stepped to rest, or an engine's own static solve where explicit damping cannot do it;
+* **readings** in world axes: frame poses and twists, momentum and energies from the bodies'
+  poses and twists and the tree's mass properties (unless the engine computes them itself).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from interchange.errors import EngineLimitError, ModelError, SimulationError
+from interchange.multibody.tree import WORLD, MultibodyTree
+from interchange.spatial import RigidTransform, cross3
+
+from interchange.backends.base import NumericalSettings
+
+__all__ = ["Engine", "Wrench", "TreePlant", "step_until_at_rest", "momentum_of_bodies",
+           "SETTLE_DAMPING_ALPHA_S"]
+
+#: Stiffness-proportional damping coefficient (s) used while settling to a static equilibrium:
+#: near-critical for a driver's first bending mode (ζ = α ω / 2 ≈ 0.5 at 21 rad/s).
+SETTLE_DAMPING_ALPHA_S = 0.05
+
+
+@dataclass(frozen=True)
+class Wrench:
+    """A force at ``point_in_body_m`` of body ``body`` and a torque, both in world axes."""
+
+    body: int
+    point_in_body_m: np.ndarray
+    force_in_world_n: np.ndarray
+    torque_in_world_nm: np.ndarray
+
+
+@runtime_checkable
+class Engine(Protocol):
+    """What an adapter implements: a tree built in its engine. Vectors are over the tree's
+    coordinates (:meth:`MultibodyTree.coordinates`); bodies are tree indices."""
+
+    tree: MultibodyTree
+    settings: NumericalSettings
+
+    def reset(self) -> None:
+        """Every coordinate 0, a free body at its reference pose, everything at rest."""
+    def positions(self) -> np.ndarray: ...
+    def velocities(self) -> np.ndarray: ...
+    def set_state(self, positions: np.ndarray, velocities: np.ndarray) -> None:
+        """Set the coordinates and their rates (a free body keeps its state)."""
+    def stop(self) -> None:
+        """Every velocity, a free body's included, to zero."""
+    def set_wrenches(self, wrenches: list[Wrench]) -> None:
+        """Replace the applied wrenches; held until replaced."""
+    def set_generalized_forces(self, forces: np.ndarray) -> None:
+        """Replace the generalised forces on the coordinates (N·m); held until replaced."""
+    def set_damping(self, damping_nms_rad: np.ndarray) -> None:
+        """Replace the coordinates' viscous damping (used while settling)."""
+    def step(self, count: int) -> None:
+        """Fixed-step engines: take ``count`` steps (raise SimulationError with the engine's
+        own evidence of a blow-up; the plant adds the time and the step)."""
+    def body_pose(self, body: int) -> RigidTransform: ...
+    def body_twist(self, body: int, point_in_body_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(ω, v of the point), world axes."""
+    def mass_matrix(self) -> np.ndarray:
+        """The coordinates' block of the generalised mass matrix."""
+    def bias_forces(self) -> np.ndarray:
+        """The generalised force on each coordinate that gives zero acceleration (inverse
+        dynamics at q̈ = 0 with no inputs): C(q, q̇) q̇ − τ_gravity + k q + c q̇. With a free
+        body, meaningful when it is at rest (engines' free-body accelerations then agree)."""
+    def stiffness(self) -> np.ndarray:
+        """The coordinates' spring stiffness as the engine holds it."""
+
+
+def momentum_of_bodies(bodies) -> tuple[np.ndarray, np.ndarray]:
+    """Σ m v_c and Σ (I_world ω + m (c − C) × v_c) about the common CoM C, for bodies given as
+    (mass, CoM in world, inertia about the CoM in world axes, CoM velocity, ω)."""
+    rows = list(bodies)
+    total = sum(r[0] for r in rows)
+    com = sum(r[0] * r[1] for r in rows) / total
+    linear, angular = np.zeros(3), np.zeros(3)
+    for mass, centre, inertia, v, w in rows:
+        linear += mass * v
+        angular += inertia @ w + mass * cross3(centre - com, v)
+    return linear, angular
+
+
+def step_until_at_rest(plant: "TreePlant", tolerance_rad: float, max_time_s: float,
+                       interval_s: float = 0.05, relative: float = 0.0) -> None:
+    """Advance until no coordinate changes by more than ``tolerance_rad`` + ``relative`` ×
+    the largest one in ``interval_s`` (a solver with a relative tolerance, such as Drake's SAP,
+    needs the relative part: its angles jitter in proportion to the load)."""
+    start, previous = plant.time_s, plant.positions()
+    while plant.time_s - start < max_time_s:
+        plant.advance_to(plant.time_s + interval_s)
+        current = plant.positions()
+        limit = tolerance_rad + relative * float(np.abs(current).max())
+        if np.abs(current - previous).max() < limit:
+            return
+        previous = current
+    raise SimulationError(f"no static equilibrium within {max_time_s:g} s of settling")
+
+
+class TreePlant:
+    """A tree in an engine, driven and read in engine-neutral terms (module docstring)."""
+
+    def __init__(self, engine: Engine) -> None:
+        self.engine = engine
+        #: The engine's name in messages ("MuJoCo", "PyBullet" …).
+        self.engine_name: str = getattr(engine, "label", type(engine).__name__)
+        self.tree: MultibodyTree = engine.tree
+        self.settings: NumericalSettings = engine.settings
+        self._loads: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self._inputs = np.zeros(self.tree.coordinate_count)
+        self._steps = 0
+
+    # ------------------------------------------------------------------ time
+    @property
+    def time_s(self) -> float:
+        if self.settings.variable_step:
+            return float(self.engine.time_s)
+        return self._steps * self.settings.time_step_s
+
+    def advance_to(self, time_s: float) -> None:
+        """Integrate to ``time_s`` (whole steps on a fixed-step engine); a blow-up raises
+        :class:`SimulationError`."""
+        try:
+            if self.settings.variable_step:
+                if time_s > self.time_s:
+                    self.engine.integrate_to(float(time_s))
+            else:
+                target = int(round(time_s / self.settings.time_step_s))
+                if target > self._steps:
+                    count, self._steps = target - self._steps, target
+                    self.engine.step(count)
+        except SimulationError as exc:
+            raise SimulationError(f"{self.engine_name} became unstable by t = {self.time_s:.6g} s"
+                                  f" ({self._step_text()}): {exc}") from None
+        self._check_finite()
+
+    def _step_text(self) -> str:
+        step = "variable step up to " if self.settings.variable_step else "dt = "
+        return f"{step}{self.settings.time_step_s:g} s"
+
+    def _check_finite(self) -> None:
+        free = self.tree.free_joint
+        if not (np.isfinite(self.engine.positions()).all()
+                and np.isfinite(self.engine.velocities()).all()
+                and (free is None or np.isfinite(self.engine.body_pose(free).translation).all())):
+            raise SimulationError(f"{self.engine_name} became unstable at t = "
+                                  f"{self.time_s:.6g} s ({self._step_text()}): a non-finite state")
+
+    # ------------------------------------------------------------------ state
+    def reset(self) -> None:
+        """Back to t = 0: coordinates 0, at rest, no loads, no inputs."""
+        self._steps = 0
+        self._loads.clear()
+        self._inputs[:] = 0.0
+        self.engine.reset()
+        self._push_loads()
+        self.engine.set_generalized_forces(self._inputs.copy())
+
+    def positions(self) -> np.ndarray:
+        return np.asarray(self.engine.positions(), float).copy()
+
+    def velocities(self) -> np.ndarray:
+        return np.asarray(self.engine.velocities(), float).copy()
+
+    def set_state(self, positions: np.ndarray, velocities: np.ndarray) -> None:
+        n = self.tree.coordinate_count
+        q, v = np.asarray(positions, float).ravel(), np.asarray(velocities, float).ravel()
+        if q.shape != (n,) or v.shape != (n,):
+            raise ModelError(f"the tree has {n} coordinates (got {q.size} positions, "
+                             f"{v.size} velocities)")
+        self.engine.set_state(q, v)
+
+    # ------------------------------------------------------------------ loads and inputs
+    def set_load(self, frame: str, force_in_world_n, torque_in_world_nm) -> None:
+        """A force at ``frame``'s origin and a torque, world axes, held until changed."""
+        where = self.tree.frame(frame)
+        if where.body == WORLD:
+            raise ModelError(f"frame {frame!r} is on the world: a load there moves nothing")
+        self._loads[frame] = (np.array(force_in_world_n, float).reshape(3),
+                              np.array(torque_in_world_nm, float).reshape(3))
+        self._push_loads()
+
+    def _push_loads(self) -> None:
+        wrenches = []
+        for name, (force, torque) in self._loads.items():
+            frame = self.tree.frame(name)
+            wrenches.append(Wrench(self.tree.body_index(frame.body),
+                                   frame.pose_in_body.translation.copy(), force, torque))
+        self.engine.set_wrenches(wrenches)
+
+    def set_inputs(self, values: dict[str, float]) -> None:
+        """Generalised forces (N·m) on named actuated axes, held until changed; axes not named
+        keep their value."""
+        index = self.tree.inputs()
+        unknown = sorted(set(values) - set(index))
+        if unknown:
+            raise ModelError(f"unknown input(s) {', '.join(unknown)}; the tree's: "
+                             f"{', '.join(index) or 'none'}")
+        for name, value in values.items():
+            self._inputs[index[name]] = float(value)
+        self.engine.set_generalized_forces(self._inputs.copy())
+
+    # ------------------------------------------------------------------ statics
+    def settle(self, tolerance_rad: float = 1e-12, max_time_s: float = 30.0) -> None:
+        """Static equilibrium under the held loads: the engine's own static solve where it has
+        one, else near-critical damping stepped to rest; the velocities are then zero."""
+        solve = getattr(self.engine, "solve_static", None)
+        if solve is not None:
+            if self._inputs.any() or self.tree.gravity_in_world_m_s2.any():
+                raise EngineLimitError(f"{self.engine_name}'s static solve takes external loads "
+                                       "only (no gravity, no inputs)")
+            solve(min(tolerance_rad, 1e-13))  # its iterations are cheap; converge fully
+            return
+        self.engine.set_damping(SETTLE_DAMPING_ALPHA_S * self.tree.stiffness_nm_rad())
+        try:
+            step_until_at_rest(self, tolerance_rad, max_time_s,
+                               relative=getattr(self.engine, "settle_relative", 0.0))
+        finally:
+            self.engine.set_damping(self.tree.damping_nms_rad())
+            self.engine.stop()
+
+    # ------------------------------------------------------------------ readings
+    def body_pose(self, body: str) -> RigidTransform:
+        index = self.tree.body_index(body)
+        return RigidTransform.identity() if index < 0 else self.engine.body_pose(index)
+
+    def frame_pose(self, frame: str) -> RigidTransform:
+        where = self.tree.frame(frame)
+        return self.body_pose(where.body) @ where.pose_in_body
+
+    def frame_twist(self, frame: str) -> tuple[np.ndarray, np.ndarray]:
+        """(ω, v of the frame's origin), world axes."""
+        where = self.tree.frame(frame)
+        index = self.tree.body_index(where.body)
+        if index < 0:
+            return np.zeros(3), np.zeros(3)
+        omega, v = self.engine.body_twist(index, where.pose_in_body.translation)
+        return np.asarray(omega, float).copy(), np.asarray(v, float).copy()
+
+    def mass_matrix(self) -> np.ndarray:
+        return np.asarray(self.engine.mass_matrix(), float)
+
+    def bias_forces(self) -> np.ndarray:
+        return np.asarray(self.engine.bias_forces(), float)
+
+    def stiffness_matrix(self) -> np.ndarray:
+        return np.diag(np.asarray(self.engine.stiffness(), float))
+
+    def _body_rows(self):
+        for i, body in enumerate(self.tree.bodies):
+            inertial = body.inertial
+            if inertial.mass_kg == 0.0:
+                continue
+            pose = self.engine.body_pose(i)
+            omega, v_com = self.engine.body_twist(i, inertial.com_in_body_m)
+            yield (inertial.mass_kg, pose.apply_point(inertial.com_in_body_m),
+                   pose.rotation @ inertial.inertia_about_com_kg_m2 @ pose.rotation.T,
+                   np.asarray(v_com, float), np.asarray(omega, float))
+
+    def momentum_in_world(self) -> tuple[np.ndarray, np.ndarray]:
+        """Linear momentum, and angular momentum about the system's CoM (world axes): the
+        engine's own where it computes them, else summed over the bodies."""
+        own = getattr(self.engine, "momentum", None)
+        if own is not None:
+            linear, angular = own()
+            return np.asarray(linear, float).copy(), np.asarray(angular, float).copy()
+        return momentum_of_bodies(self._body_rows())
+
+    def energies_j(self) -> dict[str, float]:
+        """Kinetic energy of the bodies and elastic energy of the springs (J)."""
+        kinetic = sum(0.5 * m * float(v @ v) + 0.5 * float(w @ inertia @ w)
+                      for m, _c, inertia, v, w in self._body_rows())
+        q = self.positions()
+        return {"kinetic": float(kinetic),
+                "elastic": float(0.5 * np.sum(np.asarray(self.engine.stiffness()) * q * q))}
+
+    def close(self) -> None:
+        """Free the engine's resources now (also done when the plant is collected)."""
+        close = getattr(self.engine, "close", None)
+        if close is not None:
+            close()

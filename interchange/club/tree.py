@@ -1,0 +1,77 @@
+"""The club's part of a multibody tree: the lumped club of :mod:`interchange.club.model` on a
+rig, as an engine-neutral :class:`~interchange.multibody.tree.MultibodyTree`.
+
+Bodies, in order: on a driven rig the ``grip`` (the rigid root) on a free joint from the world;
+then ``segment_1`` … ``segment_N`` and the ``head``, each hung by a ``gimbal_xyz`` joint
+``node_i`` at its root node (the club model's three-axis spring joint i, stiffness and damping
+per axis). On a clamped rig the root is welded to the world, so ``node_0`` hangs from the world
+at the clamp. Every body's frame is at its root node with the butt frame's axes (the head's is
+the tip frame). Frames: ``butt`` (the butt point, on the grip, or on the world when clamped),
+``tip`` (the shaft tip point), ``head_cg`` and ``face_centre`` (both with the head frame H's
+axes). Gravity is off, as on every rig (docs/club-model.md).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from interchange.club.model import ClubModel
+from interchange.club.rigs import Rig
+from interchange.errors import ModelError
+from interchange.multibody.tree import (FREE, GIMBAL_XYZ, WORLD, Body, Frame, Inertial, Joint,
+                                        MultibodyTree)
+from interchange.spatial import RigidTransform
+
+__all__ = ["club_tree", "check_fits", "HEAD", "GRIP", "segment_name"]
+
+HEAD, GRIP = "head", "grip"
+
+
+def segment_name(index: int) -> str:
+    return f"segment_{index + 1}"
+
+
+def check_fits(model: ClubModel, rig: Rig) -> None:
+    """Refuse a club model whose rigid root is not the rig's (built for another rig)."""
+    if abs(rig.root_m - model.root_m) > 1e-12:
+        raise ModelError(f"the club model's root length ({model.root_m * 1e3:g} mm) must equal "
+                         f"the {rig.name} rig's ({rig.root_m * 1e3:g} mm)")
+
+
+def _offset(z_m: float) -> RigidTransform:
+    return RigidTransform(np.eye(3), np.array([0.0, 0.0, float(z_m)]))
+
+
+def club_tree(model: ClubModel, rig: Rig) -> MultibodyTree:
+    """The tree of ``model`` on ``rig`` (module docstring)."""
+    check_fits(model, rig)
+    bodies: list[Body] = []
+    joints: list[Joint] = []
+    parent = WORLD
+    if not rig.clamped:
+        root = model.root
+        bodies.append(Body(GRIP, Inertial(root.mass_kg, root.cg_in_butt_m,
+                                          root.inertia_cg_in_butt_kg_m2)))
+        joints.append(Joint(f"{GRIP}_free", FREE, WORLD, GRIP))
+        parent = GRIP
+    parts = [(segment_name(i), seg.mass_kg, seg.cg_in_butt_m - [0.0, 0.0, joint.s_m],
+              seg.inertia_cg_in_butt_kg_m2, joint)
+             for i, (seg, joint) in enumerate(zip(model.segments, model.joints[:-1], strict=True))]
+    tip = model.joints[-1]
+    parts.append((HEAD, model.head.mass_kg, model.head.cg_from_tip_in_butt_m,
+                  model.head.inertia_cg_in_butt_kg_m2, tip))
+    previous_s = 0.0
+    for name, mass, cg, inertia, joint in parts:
+        bodies.append(Body(name, Inertial(mass, cg, inertia)))
+        joints.append(Joint(f"node_{joint.index}", GIMBAL_XYZ, parent, name,
+                            _offset(joint.s_m - previous_s),
+                            stiffness_nm_rad=joint.stiffness_nm_rad,
+                            damping_nms_rad=joint.damping_nms_rad))
+        parent, previous_s = name, joint.s_m
+    head_axes = model.head_rotation_in_tip
+    frames = (Frame("butt", WORLD if rig.clamped else GRIP),
+              Frame("tip", HEAD),
+              Frame("head_cg", HEAD, RigidTransform(head_axes, model.head.cg_from_tip_in_butt_m)),
+              Frame("face_centre", HEAD, RigidTransform(head_axes,
+                                                        model.face_centre_from_tip_in_butt_m)))
+    return MultibodyTree(tuple(bodies), tuple(joints), frames, np.zeros(3), name=f"club on {rig.name}")

@@ -1,0 +1,281 @@
+"""The engine-neutral multibody tree: what every engine adapter builds, and nothing else.
+
+A :class:`MultibodyTree` is a list of rigid bodies, each hung from its parent (another body or
+the world) by one joint, plus named frames and gravity. It knows no engine and no golf: the
+club (:mod:`interchange.club.tree`) and each rig produce one, the golfer of the swing issue will
+produce another, and the export issue writes MJCF, URDF, SDF and osim from the same object.
+
+Conventions (docs/multibody.md):
+
+* **Bodies.** A body's frame is where its parent joint puts it; its :class:`Inertial` gives the
+  mass, the CoM in body coordinates and the inertia tensor about the CoM in body axes (SI).
+* **Joints.** ``origin_in_parent`` is the joint frame J in the parent's frame (the world frame
+  for ``parent == WORLD``); with all the joint's coordinates zero the child's frame *is* J.
+
+  - ``fixed``: no coordinate; the child is welded at J.
+  - ``revolute``: one coordinate q, a rotation about ``axis`` (unit, in J): child = J · R(axis, q).
+  - ``gimbal_xyz``: the three-axis spring joint, three coordinates, child = J · Rx(q₀) Ry(q₁)
+    Rz(q₂) (rotations about x, then the once-rotated y, then the twice-rotated z).
+  - ``free``: six degrees of freedom, only from the world; J is the child's reference pose. Its
+    velocity is read as body twists, never as coordinates (engines disagree on those).
+
+  Revolute and gimbal coordinates are the tree's *coordinates*, in joint order and, within a
+  gimbal, x, y, z: the order of every state vector, mass matrix and force vector a plant
+  returns. Each coordinate may carry a linear spring τ = −k q (rest angle 0) and a viscous
+  damper τ = −c q̇, and an *input*: a named actuated axis on which a generalised force
+  (N·m) is applied.
+* **Frames.** Named poses on a body (or on the world): load points and reading points.
+* **Gravity** is a vector in world coordinates (m/s²).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from interchange.errors import ModelError
+from interchange.spatial import RigidTransform
+
+__all__ = ["WORLD", "FIXED", "REVOLUTE", "GIMBAL_XYZ", "FREE", "JOINT_KINDS", "Inertial", "Body",
+           "Joint", "Frame", "Coordinate", "MultibodyTree"]
+
+WORLD = "world"
+FIXED, REVOLUTE, GIMBAL_XYZ, FREE = "fixed", "revolute", "gimbal_xyz", "free"
+#: Joint kind → number of coordinates (a free joint's six freedoms are not coordinates).
+JOINT_KINDS = {FIXED: 0, REVOLUTE: 1, GIMBAL_XYZ: 3, FREE: 0}
+
+
+def _vector(values, shape: tuple[int, ...], what: str) -> np.ndarray:
+    array = np.array(values, dtype=float)
+    if array.shape != shape or not np.isfinite(array).all():
+        raise ModelError(f"{what} must be a finite array of shape {shape} (got {array.shape})")
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class Inertial:
+    """Mass (kg), CoM in body coordinates (m), inertia about the CoM in body axes (kg·m²)."""
+
+    mass_kg: float
+    com_in_body_m: np.ndarray
+    inertia_about_com_kg_m2: np.ndarray
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.mass_kg) and self.mass_kg >= 0.0):
+            raise ModelError(f"a body's mass must be finite and ≥ 0 (got {self.mass_kg})")
+        object.__setattr__(self, "com_in_body_m", _vector(self.com_in_body_m, (3,), "a CoM"))
+        inertia = _vector(self.inertia_about_com_kg_m2, (3, 3), "an inertia tensor")
+        if np.abs(inertia - inertia.T).max() > 1e-9 * np.abs(inertia).max():  # beyond round-off
+            raise ModelError("an inertia tensor must be symmetric")
+        object.__setattr__(self, "inertia_about_com_kg_m2", inertia)
+
+    @staticmethod
+    def massless() -> "Inertial":
+        return Inertial(0.0, np.zeros(3), np.zeros((3, 3)))
+
+
+@dataclass(frozen=True, eq=False)
+class Body:
+    """A rigid body: a unique name and its mass properties."""
+
+    name: str
+    inertial: Inertial
+
+
+@dataclass(frozen=True, eq=False)
+class Joint:
+    """The joint that hangs ``child`` from ``parent`` (module docstring for the kinds).
+
+    ``stiffness_nm_rad``, ``damping_nms_rad`` and ``inputs`` have one entry per coordinate
+    (an input is the name of an actuated axis, or None).
+    """
+
+    name: str
+    kind: str
+    parent: str
+    child: str
+    origin_in_parent: RigidTransform = field(default_factory=RigidTransform.identity)
+    axis: np.ndarray | None = None
+    stiffness_nm_rad: np.ndarray | None = None
+    damping_nms_rad: np.ndarray | None = None
+    inputs: tuple[str | None, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in JOINT_KINDS:
+            raise ModelError(f"joint {self.name!r}: unknown kind {self.kind!r}; known: "
+                             f"{', '.join(JOINT_KINDS)}")
+        n = JOINT_KINDS[self.kind]
+        if self.kind == REVOLUTE:
+            axis = _vector(self.axis, (3,), f"joint {self.name!r}'s axis")
+            norm = float(np.linalg.norm(axis))
+            if not abs(norm - 1.0) < 1e-9:
+                raise ModelError(f"joint {self.name!r}: the axis must be a unit vector "
+                                 f"(norm {norm:g})")
+            object.__setattr__(self, "axis", axis)
+        elif self.axis is not None:
+            raise ModelError(f"joint {self.name!r}: only a revolute joint has an axis")
+        if self.kind == FREE and self.parent != WORLD:
+            raise ModelError(f"joint {self.name!r}: a free joint must hang from the world")
+        for attr in ("stiffness_nm_rad", "damping_nms_rad"):
+            value = getattr(self, attr)
+            value = np.zeros(n) if value is None else _vector(value, (n,), f"{self.name}.{attr}")
+            if (value < 0.0).any():
+                raise ModelError(f"joint {self.name!r}: {attr} must be ≥ 0")
+            object.__setattr__(self, attr, value)
+        inputs = (None,) * n if self.inputs is None else tuple(self.inputs)
+        if len(inputs) != n:
+            raise ModelError(f"joint {self.name!r}: one input name (or None) per coordinate")
+        object.__setattr__(self, "inputs", inputs)
+
+    @property
+    def coordinate_count(self) -> int:
+        return JOINT_KINDS[self.kind]
+
+    def coordinate_names(self) -> list[str]:
+        if self.kind == GIMBAL_XYZ:
+            return [f"{self.name}_{axis}" for axis in "xyz"]
+        return [self.name] * self.coordinate_count
+
+    def axes_in_joint(self) -> list[np.ndarray]:
+        """The rotation axis of each coordinate, in J (a gimbal's are x, y, z of J, each
+        about the frame the previous ones rotated)."""
+        if self.kind == REVOLUTE:
+            return [self.axis]
+        if self.kind == GIMBAL_XYZ:
+            return [row for row in np.eye(3)]
+        return []
+
+
+@dataclass(frozen=True, eq=False)
+class Frame:
+    """A named pose on a body (or on the world: ``body == WORLD``)."""
+
+    name: str
+    body: str
+    pose_in_body: RigidTransform = field(default_factory=RigidTransform.identity)
+
+
+@dataclass(frozen=True)
+class Coordinate:
+    """One coordinate of the tree: its name, joint, index within the joint, spring, damper and
+    input."""
+
+    name: str
+    joint: str
+    axis_index: int
+    stiffness_nm_rad: float
+    damping_nms_rad: float
+    input: str | None
+
+
+@dataclass(frozen=True, eq=False)
+class MultibodyTree:
+    """Bodies in topological order, ``joints[i]`` hanging ``bodies[i]``, frames and gravity."""
+
+    bodies: tuple[Body, ...]
+    joints: tuple[Joint, ...]
+    frames: tuple[Frame, ...] = ()
+    gravity_in_world_m_s2: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    name: str = "tree"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "bodies", tuple(self.bodies))
+        object.__setattr__(self, "joints", tuple(self.joints))
+        object.__setattr__(self, "frames", tuple(self.frames))
+        object.__setattr__(self, "gravity_in_world_m_s2",
+                           _vector(self.gravity_in_world_m_s2, (3,), "gravity"))
+        if not self.bodies:
+            raise ModelError("a multibody tree needs at least one body")
+        if len(self.joints) != len(self.bodies):
+            raise ModelError("a multibody tree needs exactly one joint per body")
+        seen: dict[str, int] = {}
+        for i, (body, joint) in enumerate(zip(self.bodies, self.joints, strict=True)):
+            if body.name == WORLD or body.name in seen:
+                raise ModelError(f"body name {body.name!r} is reserved or repeated")
+            if joint.child != body.name:
+                raise ModelError(f"joint {joint.name!r} must hang body {body.name!r} (joints in "
+                                 "body order)")
+            if joint.parent != WORLD and joint.parent not in seen:
+                raise ModelError(f"joint {joint.name!r}: parent {joint.parent!r} must be the "
+                                 "world or a body listed before its child")
+            seen[body.name] = i
+        names = [j.name for j in self.joints]
+        if len(set(names)) != len(names):
+            raise ModelError("joint names must be unique")
+        if sum(j.kind == FREE for j in self.joints) > 1:
+            raise ModelError("a multibody tree may have at most one free joint")
+        frame_names = [f.name for f in self.frames]
+        if len(set(frame_names)) != len(frame_names):
+            raise ModelError("frame names must be unique")
+        for frame in self.frames:
+            if frame.body != WORLD and frame.body not in seen:
+                raise ModelError(f"frame {frame.name!r}: unknown body {frame.body!r}")
+        inputs = [c.input for c in self.coordinates() if c.input is not None]
+        if len(set(inputs)) != len(inputs):
+            raise ModelError("input names must be unique")
+        object.__setattr__(self, "_index", seen)
+
+    # ---------------------------------------------------------------- lookup
+    def body_index(self, name: str) -> int:
+        """Index of body ``name`` (-1 for the world)."""
+        if name == WORLD:
+            return -1
+        try:
+            return self._index[name]  # type: ignore[attr-defined]
+        except KeyError:
+            raise ModelError(f"no body {name!r} in tree {self.name!r}") from None
+
+    def parent_index(self, body: int) -> int:
+        return self.body_index(self.joints[body].parent)
+
+    def frame(self, name: str) -> Frame:
+        for frame in self.frames:
+            if frame.name == name:
+                return frame
+        raise ModelError(f"no frame {name!r} in tree {self.name!r}; frames: "
+                         f"{', '.join(f.name for f in self.frames) or 'none'}")
+
+    @property
+    def free_joint(self) -> int | None:
+        """Index of the body on the free joint, if any."""
+        for i, joint in enumerate(self.joints):
+            if joint.kind == FREE:
+                return i
+        return None
+
+    # ---------------------------------------------------------------- coordinates
+    def coordinates(self) -> list[Coordinate]:
+        rows = []
+        for joint in self.joints:
+            for i, name in enumerate(joint.coordinate_names()):
+                rows.append(Coordinate(name, joint.name, i, float(joint.stiffness_nm_rad[i]),
+                                       float(joint.damping_nms_rad[i]), joint.inputs[i]))
+        return rows
+
+    @property
+    def coordinate_count(self) -> int:
+        return sum(j.coordinate_count for j in self.joints)
+
+    def coordinate_offsets(self) -> list[int]:
+        """Index of each joint's first coordinate in the tree's coordinate vector."""
+        offsets, n = [], 0
+        for joint in self.joints:
+            offsets.append(n)
+            n += joint.coordinate_count
+        return offsets
+
+    def stiffness_nm_rad(self) -> np.ndarray:
+        return np.array([c.stiffness_nm_rad for c in self.coordinates()], float)
+
+    def damping_nms_rad(self) -> np.ndarray:
+        return np.array([c.damping_nms_rad for c in self.coordinates()], float)
+
+    def inputs(self) -> dict[str, int]:
+        """Input name → coordinate index of each actuated axis."""
+        return {c.input: i for i, c in enumerate(self.coordinates()) if c.input is not None}
+
+    @property
+    def total_mass_kg(self) -> float:
+        return float(sum(b.inertial.mass_kg for b in self.bodies))

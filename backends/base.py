@@ -18,7 +18,6 @@ from contextlib import contextmanager
 from dataclasses import asdict, dataclass, replace
 from typing import Any, Protocol
 
-
 from interchange.errors import ModelError, SimulationError, UsageError
 from interchange.multibody.tree import MultibodyTree
 
@@ -68,7 +67,7 @@ class NumericalSettings:
             return 0.5 * omega_rad_s * self.time_step_s
         return 0.0
 
-    def with_time_step(self, time_step_s: float) -> "NumericalSettings":
+    def with_time_step(self, time_step_s: float) -> NumericalSettings:
         return replace(self, time_step_s=float(time_step_s))
 
     def to_json(self) -> dict[str, Any]:

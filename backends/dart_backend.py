@@ -24,7 +24,7 @@ from interchange.spatial import RigidTransform
 __all__ = ["BACKEND", "DartBackend", "DartEngine"]
 
 
-def _isometry(pose: RigidTransform) -> "dart.math.Isometry3":
+def _isometry(pose: RigidTransform) -> dart.math.Isometry3:
     transform = dart.math.Isometry3()
     transform.set_identity()
     if not np.array_equal(pose.rotation, np.eye(3)):

@@ -21,10 +21,19 @@ import numpy as np
 from pydrake.math import RigidTransform as DrakeTransform
 from pydrake.math import RotationMatrix
 from pydrake.multibody.math import SpatialForce
-from pydrake.multibody.plant import (DiscreteContactApproximation, ExternallyAppliedSpatialForce,
-                                     MultibodyPlant)
-from pydrake.multibody.tree import (FixedOffsetFrame, PdControllerGains, RevoluteJoint,
-                                    RotationalInertia, SpatialInertia, WeldJoint)
+from pydrake.multibody.plant import (
+    DiscreteContactApproximation,
+    ExternallyAppliedSpatialForce,
+    MultibodyPlant,
+)
+from pydrake.multibody.tree import (
+    FixedOffsetFrame,
+    PdControllerGains,
+    RevoluteJoint,
+    RotationalInertia,
+    SpatialInertia,
+    WeldJoint,
+)
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 

@@ -83,7 +83,9 @@ class MujocoEngine:
                     hinge.damping[0] = float(joint.damping_nms_rad[i])
                     hinge_names.append(hinge.name)
             bodies[body.name] = mj_body
-        self._mj = spec.compile()
+        with _warnings_captured([]) as warnings:  # never a MUJOCO_LOG.TXT in the user's folder
+            self._mj = spec.compile()
+        self.compile_warnings: list[str] = warnings
         self._data = mujoco.MjData(self._mj)
         self._body_ids = np.array([mujoco.mj_name2id(self._mj, mujoco.mjtObj.mjOBJ_BODY, b.name)
                                    for b in tree.bodies])
@@ -187,7 +189,8 @@ class MujocoEngine:
         return self._full_mass_matrix()[np.ix_(self._dofs, self._dofs)]
 
     def bias_forces(self) -> np.ndarray:
-        mujoco.mj_forward(self._mj, self._data)  # qfrc_bias: C q̇ − gravity; qfrc_passive: springs, dampers
+        # qfrc_bias: C q̇ − gravity; qfrc_passive: the springs and dampers
+        mujoco.mj_forward(self._mj, self._data)
         return (self._data.qfrc_bias - self._data.qfrc_passive)[self._dofs].copy()
 
     def stiffness(self) -> np.ndarray:

@@ -62,12 +62,12 @@ _FREE_JOINT_EULER_XYZ_RAD = (np.pi, 0.0, -np.pi / 2)
 _GIMBAL_LIMIT_RAD = np.deg2rad(85.0)
 
 
-def _vec3(values) -> "osim.Vec3":
+def _vec3(values) -> osim.Vec3:
     x, y, z = (float(v) for v in values)
     return osim.Vec3(x, y, z)
 
 
-def _inertia(tensor: np.ndarray) -> "osim.Inertia":
+def _inertia(tensor: np.ndarray) -> osim.Inertia:
     t = np.asarray(tensor, float)
     return osim.Inertia(t[0, 0], t[1, 1], t[2, 2], t[0, 1], t[0, 2], t[1, 2])
 
@@ -76,11 +76,11 @@ def _array(vec) -> np.ndarray:
     return np.array(vec.to_numpy(), float)
 
 
-def _numbers(vector: "osim.Vector") -> np.ndarray:
+def _numbers(vector: osim.Vector) -> np.ndarray:
     return np.array(vector.to_numpy(), float)  # a copy: never a view of OpenSim's memory
 
 
-def _to_vector(values: np.ndarray) -> "osim.Vector":
+def _to_vector(values: np.ndarray) -> osim.Vector:
     return osim.Vector.createFromMat(np.ascontiguousarray(values, float))
 
 
@@ -119,7 +119,7 @@ def _pose(body, state) -> RigidTransform:
 class _Load:
     """A force at a body point and a torque on the body, world axes, as six actuators."""
 
-    def __init__(self, model: "osim.Model", body, point: np.ndarray, name: str) -> None:
+    def __init__(self, model: osim.Model, body, point: np.ndarray, name: str) -> None:
         self.actuators = []
         for i, axis in enumerate(_AXES):
             push = osim.PointActuator(body.getName())
@@ -141,7 +141,7 @@ class _Load:
             actuator.setOverrideActuation(state, float(value))
 
 
-def _add_overridden(model: "osim.Model", actuators) -> None:
+def _add_overridden(model: osim.Model, actuators) -> None:
     for actuator in actuators:  # unit gain, unbounded: the override is the load
         actuator.setOptimalForce(1.0)
         actuator.setMinControl(-np.inf)

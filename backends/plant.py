@@ -23,11 +23,10 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from interchange.backends.base import NumericalSettings
 from interchange.errors import EngineLimitError, ModelError, SimulationError
 from interchange.multibody.tree import WORLD, MultibodyTree
 from interchange.spatial import RigidTransform, cross3
-
-from interchange.backends.base import NumericalSettings
 
 __all__ = ["Engine", "Wrench", "TreePlant", "step_until_at_rest", "momentum_of_bodies",
            "SETTLE_DAMPING_ALPHA_S"]
@@ -98,7 +97,7 @@ def momentum_of_bodies(bodies) -> tuple[np.ndarray, np.ndarray]:
     return linear, angular
 
 
-def step_until_at_rest(plant: "TreePlant", tolerance_rad: float, max_time_s: float,
+def step_until_at_rest(plant: TreePlant, tolerance_rad: float, max_time_s: float,
                        interval_s: float = 0.05, relative: float = 0.0) -> None:
     """Advance until no coordinate changes by more than ``tolerance_rad`` + ``relative`` ×
     the largest one in ``interval_s`` (a solver with a relative tolerance, such as Drake's SAP,

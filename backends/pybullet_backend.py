@@ -46,8 +46,13 @@ from interchange.backends.base import NO_NUMERICAL_DAMPING, NumericalSettings, q
 from interchange.backends.plant import Wrench, momentum_of_bodies
 from interchange.errors import EngineLimitError, ModelError, SimulationError
 from interchange.multibody.tree import FIXED, FREE, WORLD, MultibodyTree
-from interchange.spatial import (RigidTransform, cross3, matrix_to_quat, quat_to_matrix,
-                                 quat_xyzw_to_wxyz)
+from interchange.spatial import (
+    RigidTransform,
+    cross3,
+    matrix_to_quat,
+    quat_to_matrix,
+    quat_xyzw_to_wxyz,
+)
 
 with quiet_stderr():  # PyBullet prints its build time on stderr when imported
     import pybullet as pb

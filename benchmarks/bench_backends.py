@@ -16,12 +16,12 @@ from importlib import resources
 
 import numpy as np
 
-from interchange.backends.base import available_backends, get_backend
-from interchange.conformance.procedures import static_response
 from interchange import wire
+from interchange.backends.base import available_backends, get_backend
 from interchange.club.model import build_club_model
-from interchange.club.rigs import FreeVibrationRig
 from interchange.club.plant import build_plant
+from interchange.club.rigs import FreeVibrationRig
+from interchange.conformance.procedures import static_response
 
 
 def seconds_per_simulated_second(name: str, doc, segments: int, duration_s: float) -> float:
@@ -41,7 +41,8 @@ def main() -> None:
     parser.add_argument("--segments", type=int, default=20)
     parser.add_argument("--duration", type=float, default=1.0)
     args = parser.parse_args()
-    doc = wire.load(str(resources.files("interchange.wire.examples").joinpath("fitting-document.json")))
+    example = resources.files("interchange.wire.examples").joinpath("fitting-document.json")
+    doc = wire.load(str(example))
     names = args.backends.split(",")
     speeds = {n: seconds_per_simulated_second(n, doc, args.segments, args.duration)
               for n in names}

@@ -23,12 +23,12 @@ import time
 import numpy as np
 
 from interchange.backends.base import available_backends, get_backend
-from interchange.conformance import runner
-from interchange.conformance.runner import _rig, scenario_settings
-from interchange.conformance.scenario import default_scenarios
 from interchange.cli import main as cli_main
 from interchange.club.model import build_club_model
 from interchange.club.plant import build_plant, declared_club_settings
+from interchange.conformance import runner
+from interchange.conformance.runner import _rig, scenario_settings
+from interchange.conformance.scenario import default_scenarios
 
 
 def bare_stepping_s(scenario, backend_name: str) -> float:

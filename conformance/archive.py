@@ -4,7 +4,8 @@ One file per run (JSON-encoded messages, ``jsonschema`` schemas from ``schemas/`
 
 * ``/conformance/<scenario>/<backend>/trajectory`` — the normalised trajectory, one
   ``swing-sim/delivery-trajectory/v1`` document per message;
-* ``/conformance/<scenario>/<backend>/result`` — scalar results (``interchange/conformance-result/v1``);
+* ``/conformance/<scenario>/<backend>/result`` — scalar results
+(``interchange/conformance-result/v1``);
 * ``/conformance/<scenario>/<backend>/tf`` — ``foxglove.FrameTransform`` of the head and of each
   shaft segment at every sample, for replay in Foxglove;
 * ``/conformance/comparisons`` — every diff with its verdict
@@ -33,16 +34,16 @@ import numpy as np
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
-from interchange.conformance.runner import RunOutput, Unavailable, Verdict
-from interchange.conformance.scenario import Scenario
-from interchange.conformance.trajectory import trajectory_json
-from interchange.wire import canonical_json
 from interchange import wire
 from interchange._version import __version__
 from interchange.atomic_io import give_target_mode
+from interchange.conformance.runner import RunOutput, Unavailable, Verdict
+from interchange.conformance.scenario import Scenario
+from interchange.conformance.trajectory import trajectory_json
 from interchange.errors import InterchangeError
-from interchange.wire.jsonio import parse_json
 from interchange.spatial import matrices_to_quats
+from interchange.wire import canonical_json
+from interchange.wire.jsonio import parse_json
 from interchange.wire.validation import schema_for
 
 __all__ = ["ArchiveWriter", "archive_info", "export_trajectory", "git_revision"]

@@ -202,9 +202,9 @@ class EntryUse:
         return math.inf if self.worst == 0.0 else self.entry.budget.value / self.worst
 
 
-def budget_usage(budgets: Budgets, verdicts: list["Verdict"]) -> list[EntryUse]:
+def budget_usage(budgets: Budgets, verdicts: list[Verdict]) -> list[EntryUse]:
     """Every entry of ``budgets``, in file order, with what it judged among ``verdicts``."""
-    by_pointer: dict[str, list["Verdict"]] = {}
+    by_pointer: dict[str, list[Verdict]] = {}
     for v in verdicts:
         if v.budget_entry is not None and v.error is not None:
             by_pointer.setdefault(v.budget_entry, []).append(v)

@@ -1,6 +1,7 @@
 """Convergence of each backend's lumped club with the segment count N, against the FE oracle.
 
-``python -m interchange.conformance.convergence [DOC] [--backends mujoco,drake] [--segments 5,10,20,40]``
+``python -m interchange.conformance.convergence [DOC] [--backends mujoco,drake] [--segments
+5,10,20,40]``
 prints a Markdown table of the relative errors of the static tip deflection (1 N toward the
 face normal), the first bending frequency toward the face normal and the first torsion
 frequency, for the article's example club in the 127 mm clamp unless DOC is given. The table
@@ -12,14 +13,13 @@ from __future__ import annotations
 import argparse
 from importlib import resources
 
+from interchange import wire
 from interchange.backends.base import available_backends, get_backend
+from interchange.club.model import build_club_model
+from interchange.club.plant import build_plant
+from interchange.club.rigs import FREQUENCY_CLAMP_M, CantileverRig
 from interchange.conformance.oracles import fe_modal, fe_static
 from interchange.conformance.procedures import modal_response, static_response
-from interchange import wire
-from interchange.club.rigs import FREQUENCY_CLAMP_M
-from interchange.club.model import build_club_model
-from interchange.club.rigs import CantileverRig
-from interchange.club.plant import build_plant
 
 __all__ = ["convergence_rows", "main"]
 

@@ -1,7 +1,8 @@
 """Planted defects: deliberately broken plants that the conformance harness must catch.
 
 A defect is planted in one backend of a run (``interchange conform --plant-defect NAME@BACKEND``,
-or :func:`interchange.conformance.runner.run_one` with ``defect=``). It breaks what an engine adapter could
+or :func:`interchange.conformance.runner.run_one` with ``defect=``). It breaks what an engine
+adapter could
 get wrong, in one of two places:
 
 * the **model** the adapter is given (a wrong stiffness, mass, CG, inertia or damping, as if
@@ -18,14 +19,15 @@ and ``python -m interchange.conformance.mutations`` prints the table in docs/con
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from interchange.backends.base import NumericalSettings
-from interchange.club.plant import ClubPlant as Plant
 from interchange.club.model import ClubModel
+from interchange.club.plant import ClubPlant as Plant
 from interchange.errors import UsageError
 from interchange.spatial import cross3
 

@@ -1,5 +1,6 @@
-"""The harness's test of its own power: plant each defect of :mod:`interchange.conformance.defects` in one
-backend, run the scenarios beside a clean partner backend, and record which comparisons fail.
+"""The harness's test of its own power: plant each defect of
+:mod:`interchange.conformance.defects` in one backend, run the scenarios beside a clean partner
+backend, and record which comparisons fail.
 
 A defect is *caught* when every comparison it lists as expected fails (against the oracle, or
 against the clean partner), each with its error/budget ratio as the margin. ``python -m
@@ -13,9 +14,9 @@ import argparse
 import sys
 from dataclasses import dataclass
 
+from interchange.backends.base import get_backend
 from interchange.conformance.budgets import Budgets, load_budgets
 from interchange.conformance.defects import DEFECTS, Defect, Expectation
-from interchange.backends.base import get_backend
 from interchange.conformance.runner import RunOutput, Verdict, compare, run_safely
 from interchange.conformance.scenario import Scenario, default_scenarios
 

@@ -2,7 +2,8 @@
 
 * :func:`fe_modal`, :func:`fe_static` — the finite-element model of the tapered shaft with the
   document's EI(s), GJ(s), λ(s), the grip's mass and the head as a rigid tip body
-  (:mod:`interchange.oracles.beam_fe`: cubic Hermite bending and linear torsion elements, Przemieniecki,
+  (:mod:`interchange.oracles.beam_fe`: cubic Hermite bending and linear torsion elements,
+  Przemieniecki,
   *Theory of Matrix Structural Analysis*, 1968, ch. 5 and 11), converged to < 1e-6 in
   frequency at the element count used here (docs/lint.md).
 * :func:`uniform_tip_force`, :func:`uniform_tip_moment`, :func:`uniform_torsion` — static
@@ -26,8 +27,8 @@ import numpy as np
 from interchange.oracles import closed_form as cf
 from interchange.oracles.beam_fe import modes, static_tip_load
 from interchange.oracles.club_beam import club_beam_model
-from interchange.wire.models.fitting_document import FittingDocument
 from interchange.spatial import ShaftDeflection, rotation_about_axis, shaft_deflection
+from interchange.wire.models.fitting_document import FittingDocument
 
 __all__ = ["ModalAnswer", "StaticAnswer", "fe_modal", "fe_static", "uniform_tip_force",
            "uniform_tip_moment", "uniform_torsion", "uniform_bending_hz", "uniform_torsion_hz",
@@ -39,7 +40,8 @@ FE_ELEMENTS = 120
 
 @dataclass(frozen=True)
 class ModalAnswer:
-    """Lowest frequencies (Hz): bending toward the face normal (x), in the toe plane (y), torsion."""
+    """Lowest frequencies (Hz): bending toward the face normal (x), in the toe plane (y) and
+    torsion."""
 
     bending_x_hz: tuple[float, ...]
     bending_y_hz: tuple[float, ...]

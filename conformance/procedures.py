@@ -2,16 +2,18 @@
 (free vibration), and driving the grip with a control u(t); and the two measurements made on a
 ring-down (its frequency and its damping ratio).
 
-Each takes a built :class:`~interchange.club.plant.ClubPlant` and returns plain results in SI, so the same
+Each takes a built :class:`~interchange.club.plant.ClubPlant` and returns plain results in SI, so
+the same
 procedure runs on every backend and its result can be compared with the oracles. Every dynamic
-procedure samples through :func:`interchange.conformance.trajectory.record`, the one sampling path that the
+procedure samples through :func:`interchange.conformance.trajectory.record`, the one sampling path
+that the
 runner and the tests share.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 from scipy.optimize import least_squares

@@ -13,26 +13,33 @@ overhead can be reported.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from itertools import combinations
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from interchange.backends.base import NumericalSettings, get_backend
+from interchange.club.model import DEFAULT_DAMPING_ALPHA_S, ClubModel, build_club_model
 from interchange.club.plant import ClubPlant as Plant
 from interchange.club.plant import build_plant, declared_club_settings, head_pose_from_tip
+from interchange.club.rigs import CantileverRig, DrivenRig, FreeVibrationRig, Rig
 from interchange.conformance import oracles
 from interchange.conformance.budgets import Budgets
 from interchange.conformance.defects import Defect
-from interchange.conformance.procedures import (decay_damping_ratio, drive, modal_response, release,
-                                    static_response, zero_crossing_frequency_hz)
+from interchange.conformance.procedures import (
+    decay_damping_ratio,
+    drive,
+    modal_response,
+    release,
+    static_response,
+    zero_crossing_frequency_hz,
+)
 from interchange.conformance.quantities import QUANTITIES, error_and_scale, magnitude
 from interchange.conformance.scenario import Scenario
 from interchange.conformance.trajectory import Recording, resample
-from interchange.club.model import DEFAULT_DAMPING_ALPHA_S, ClubModel, build_club_model
 from interchange.errors import InterchangeError
-from interchange.club.rigs import CantileverRig, DrivenRig, FreeVibrationRig, Rig
 from interchange.spatial import RigidTransform
 
 __all__ = ["RunOutput", "Verdict", "Unavailable", "SuiteRun", "run_one", "run_suite",
@@ -78,7 +85,7 @@ class Verdict:
     budget_entry: str | None = None
 
     @staticmethod
-    def failed_run(scenario: str, backend: str, reason: str) -> "Verdict":
+    def failed_run(scenario: str, backend: str, reason: str) -> Verdict:
         """The verdict of a run that did not produce results (a blow-up, an engine error)."""
         return Verdict(scenario, backend, "-", "(run)", "", None, None, None, None, False, reason)
 
@@ -197,7 +204,8 @@ def _from_recording(rec: Recording, quantities: tuple[str, ...], rest: RigidTran
 def run_one(scenario: Scenario, backend_name: str, segment_poses: bool = True,
             defect: Defect | None = None) -> RunOutput:
     """Run one scenario on one backend (``segment_poses`` records every segment's pose too;
-    ``defect`` plants a deliberately broken model or plant, :mod:`interchange.conformance.defects`)."""
+    ``defect`` plants a deliberately broken model or plant,
+    :mod:`interchange.conformance.defects`)."""
     start = time.perf_counter()
     backend = get_backend(backend_name)
     rig = _rig(scenario)
@@ -338,7 +346,7 @@ def compare(scenario: Scenario, outputs: list[RunOutput], budgets: Budgets) -> l
         values = dict(second.values)
         if first.recording is not None and second.recording is not None:
             # Put the second backend's series on the first's grid (identity when they agree).
-            resampled = _measured(lambda: _from_recording(
+            resampled = _measured(lambda first=first, second=second: _from_recording(
                 resample(second.recording, first.recording.time_s), scenario.quantities,
                 second.rest_pose))
             if isinstance(resampled, Unavailable):
@@ -363,7 +371,7 @@ def planned_comparisons(scenarios: list[Scenario], backends: int) -> int:
 
 
 def run_safely(scenario: Scenario, backend: str, segment_poses: bool = False,
-               defect: Defect | None = None) -> "RunOutput | Verdict":
+               defect: Defect | None = None) -> RunOutput | Verdict:
     """:func:`run_one`, or the failed ``(run)`` verdict of whatever it raised."""
     try:
         return run_one(scenario, backend, segment_poses=segment_poses, defect=defect)

@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from interchange.conformance.quantities import QUANTITIES
 from interchange import wire
+from interchange.conformance.quantities import QUANTITIES
 from interchange.errors import DocumentError, InterchangeError, UsageError, Violation
 from interchange.wire.jsonio import read_toml_file
 from interchange.wire.models.fitting_document import FittingDocument

@@ -14,12 +14,12 @@ from typing import Any
 
 import numpy as np
 
+from interchange import wire
 from interchange.club.plant import ClubPlant as Plant
 from interchange.club.plant import face_centre_velocity, head_pose_from_tip
-from interchange import wire
 from interchange.errors import AnalysisError
-from interchange.wire.models.delivery_trajectory import DeliveryTrajectory
 from interchange.spatial import matrices_to_quats, matrix_to_quat, quat_to_matrix
+from interchange.wire.models.delivery_trajectory import DeliveryTrajectory
 
 __all__ = ["Recording", "record", "resample", "slerp", "to_delivery_trajectory", "trajectory_json",
            "WORLD_FRAME_STATEMENT", "HEAD_FRAME_STATEMENT"]

@@ -29,10 +29,12 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 __all__ = [
-    "WORLD_RIGHT", "WORLD_TARGET", "WORLD_UP", "cross3", "skew", "shift_twist", "twist_shift_matrix",
+    "WORLD_RIGHT", "WORLD_TARGET", "WORLD_UP", "cross3", "skew", "shift_twist",
+    "twist_shift_matrix",
     "RigidTransform", "rotation_about_axis", "rot_x", "rot_y", "rot_z", "quat_to_matrix",
     "matrix_to_quat", "matrices_to_quats", "canonical_quat", "quat_multiply", "quat_conjugate",
-    "quat_wxyz_to_xyzw", "quat_xyzw_to_wxyz", "rotation_vector", "twist_angle_about", "toe_sign", "MIRROR_Y",
+    "quat_wxyz_to_xyzw", "quat_xyzw_to_wxyz", "rotation_vector", "twist_angle_about", "toe_sign",
+    "MIRROR_Y",
     "mirror_vector", "mirror_pseudovector", "mirror_inertia", "mirror_rotation",
     "document_vector_to_head", "document_inertia_to_head", "cg_offset_in_head",
     "head_frame_at_address", "butt_frame_in_head", "hosel_adapter_rotation",
@@ -64,7 +66,8 @@ def skew(v: ArrayLike) -> np.ndarray:
 
 def shift_twist(omega: ArrayLike, v_a: ArrayLike, r_b_from_a: ArrayLike) -> np.ndarray:
     """Velocity of point B from the twist at A: ``v_B = v_A + ω × r_{B/A}`` (all in one frame)."""
-    return np.asarray(v_a, float) + np.cross(np.asarray(omega, float), np.asarray(r_b_from_a, float))
+    omega, r = np.asarray(omega, float), np.asarray(r_b_from_a, float)
+    return np.asarray(v_a, float) + np.cross(omega, r)
 
 
 def twist_shift_matrix(r_b_from_a: ArrayLike) -> np.ndarray:
@@ -88,15 +91,15 @@ class RigidTransform:
     translation: np.ndarray
 
     @staticmethod
-    def identity() -> "RigidTransform":
+    def identity() -> RigidTransform:
         return RigidTransform(np.eye(3), np.zeros(3))
 
-    def __matmul__(self, other: "RigidTransform") -> "RigidTransform":
+    def __matmul__(self, other: RigidTransform) -> RigidTransform:
         """Composition: ``(T_AB @ T_BC)`` is T_AC."""
         return RigidTransform(self.rotation @ other.rotation,
                               self.rotation @ other.translation + self.translation)
 
-    def inverse(self) -> "RigidTransform":
+    def inverse(self) -> RigidTransform:
         rt = self.rotation.T
         return RigidTransform(rt, -rt @ self.translation)
 

@@ -9,15 +9,15 @@ from typing import Any
 
 import pytest
 
-EXAMPLE_NAMES = {
-    "golf-club/fitting-document/v1": "fitting-document.json",
-    "swing-sim/delivery-trajectory/v1": "delivery-trajectory.json",
-    "golf-club/fitting-report/v1": "fitting-report.json",
-}
+from interchange.wire.formats import FORMATS
+
+#: Each wire format's bundled example, as its registry record names it.
+EXAMPLE_NAMES = {version: fmt.example for version, fmt in FORMATS.items()}
 
 
 def example_json(wire_version: str) -> dict[str, Any]:
-    raw = resources.files("interchange.wire.examples").joinpath(EXAMPLE_NAMES[wire_version]).read_text("utf-8")
+    examples = resources.files("interchange.wire.examples")
+    raw = examples.joinpath(EXAMPLE_NAMES[wire_version]).read_text("utf-8")
     return json.loads(raw)
 
 

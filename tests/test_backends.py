@@ -28,18 +28,24 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
+from interchange import wire
 from interchange.backends import base
 from interchange.backends.base import BackendUnavailableError, NumericalSettings, SimulationError
-from interchange.conformance import oracles
-from interchange.conformance.procedures import (drive, fit_damped_mode, modal_response, release,
-                                    static_response, zero_crossing_frequency_hz)
-from interchange import wire
 from interchange.club.model import DEFAULT_DAMPING_ALPHA_S, build_club_model
-from interchange.errors import ModelError
+from interchange.club.plant import build_plant, declared_club_settings, head_twist_at_face_centre
 from interchange.club.rigs import CantileverRig, DrivenRig, FreeVibrationRig
 from interchange.club.shaft_profile import ShaftProfile
+from interchange.conformance import oracles
+from interchange.conformance.procedures import (
+    drive,
+    fit_damped_mode,
+    modal_response,
+    release,
+    static_response,
+    zero_crossing_frequency_hz,
+)
+from interchange.errors import ModelError
 from interchange.spatial import rotation_vector
-from interchange.club.plant import build_plant, declared_club_settings, head_twist_at_face_centre
 from tests.conftest import crafted_club, example_json, require_module
 
 EXAMPLE_PATH = resources.files("interchange.wire.examples").joinpath("fitting-document.json")

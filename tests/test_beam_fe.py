@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from interchange.oracles import closed_form as cf
 from interchange import wire
+from interchange.oracles import closed_form as cf
 from interchange.oracles.beam_fe import BeamModel, TipBody, modes, static_tip_load
 from interchange.oracles.club_beam import club_beam_model
 from interchange.spatial import mirror_pseudovector, mirror_vector
@@ -91,8 +91,10 @@ def test_right_and_left_handed_clubs_deflect_as_mirror_images():
     force, torque = np.array([3.0, -2.0, 0.0]), np.array([0.1, 0.2, 0.3])
     a = static_tip_load(right, 20, force, torque)
     b = static_tip_load(left, 20, mirror_vector(force), mirror_pseudovector(torque))
-    np.testing.assert_allclose(b.tip_displacement_m, mirror_vector(a.tip_displacement_m), atol=1e-14)
-    np.testing.assert_allclose(b.tip_rotation_rad, mirror_pseudovector(a.tip_rotation_rad), atol=1e-14)
+    np.testing.assert_allclose(b.tip_displacement_m, mirror_vector(a.tip_displacement_m),
+                               atol=1e-14)
+    np.testing.assert_allclose(b.tip_rotation_rad, mirror_pseudovector(a.tip_rotation_rad),
+                               atol=1e-14)
     fr = [m.frequency_hz for m in modes(right, 20, 6)]
     fl = [m.frequency_hz for m in modes(left, 20, 6)]
     np.testing.assert_allclose(fl, fr, rtol=1e-10)

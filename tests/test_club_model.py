@@ -7,8 +7,8 @@ import pytest
 
 from interchange import wire
 from interchange.club.model import build_club_model
-from interchange.errors import ModelError
 from interchange.club.shaft_profile import ShaftProfile
+from interchange.errors import ModelError
 from tests.conftest import crafted_club, example_json
 
 

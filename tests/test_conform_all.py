@@ -13,8 +13,8 @@ import math
 import pytest
 
 from interchange.backends.base import REGISTRY
-from interchange.conformance.budgets import load_budgets
 from interchange.cli import main
+from interchange.conformance.budgets import load_budgets
 from tests.conftest import require_module
 
 ENGINE_MODULES = {"mujoco": "mujoco", "drake": "pydrake", "dart": "dartpy",

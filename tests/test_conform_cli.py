@@ -11,8 +11,8 @@ from pathlib import Path
 import jsonschema
 import pytest
 
-from interchange.backends import base
 from interchange import wire
+from interchange.backends import base
 from interchange.cli import main
 from tests.conftest import require_module
 
@@ -157,7 +157,8 @@ def test_setup_errors_exit_by_the_one_rule(capsys, argv, status, fragment):
 
 def test_a_required_backend_that_is_missing_exits_2(capsys, monkeypatch):
     require_module("mujoco")
-    monkeypatch.setitem(base.REGISTRY, "absent", ("interchange.backends.absent_engine_backend", "absent"))
+    monkeypatch.setitem(base.REGISTRY, "absent",
+                        ("interchange.backends.absent_engine_backend", "absent"))
     assert main(["conform", "--scenarios", "modes", "--require-backends", "mujoco,absent"]) == 2
     err = capsys.readouterr().err
     assert "backend 'absent' is not installed" in err
@@ -312,7 +313,8 @@ def test_two_backends_are_compared_pairwise(capsys):
 def test_all_skips_unavailable_backends_with_the_reason(capsys, monkeypatch):
     require_module("mujoco")
     # An engine that does not import here: a registry entry whose module is missing.
-    monkeypatch.setitem(base.REGISTRY, "absent", ("interchange.backends.absent_engine_backend", "absent"))
+    monkeypatch.setitem(base.REGISTRY, "absent",
+                        ("interchange.backends.absent_engine_backend", "absent"))
     assert main(["conform", "--scenarios", "modes", "--format", "json"]) == 0
     captured = capsys.readouterr()
     out = json.loads(captured.out)

@@ -7,11 +7,15 @@ import dataclasses
 import numpy as np
 import pytest
 
-from interchange.head.driver import (DriverHeadParams, driver_head_meshes,
-                                     piecewise_ellipsoid_level, write_driver_head)
 from interchange.errors import ModelError
 from interchange.head.assembly import evaluate
 from interchange.head.document import head_fields
+from interchange.head.driver import (
+    DriverHeadParams,
+    driver_head_meshes,
+    piecewise_ellipsoid_level,
+    write_driver_head,
+)
 from interchange.head.manifest import load_manifest
 from interchange.head.mesh_check import check_mesh
 from interchange.head.mesh_inertia import mesh_mass_properties

@@ -13,11 +13,16 @@ import pytest
 from interchange import atomic_io, wire
 from interchange.cli import main
 from interchange.conformance.budgets import load_budgets
-from interchange.errors import (DocumentError, InterchangeError, JsonSyntaxError,
-                                UnknownWireVersionError)
+from interchange.errors import (
+    DocumentError,
+    InterchangeError,
+    JsonSyntaxError,
+    UnknownWireVersionError,
+)
 from tests.conftest import set_at
 
 GOLDEN = Path(__file__).parent / "golden"
+EXAMPLES = Path(sys.modules["interchange"].__file__).parent / "wire" / "examples"
 FD = "golf-club/fitting-document/v1"
 
 
@@ -131,7 +136,7 @@ def test_validate_several_files_prints_a_list(tmp_path, capsys, fitting_example)
 
 def test_canonicalize_writes_golden_bytes(tmp_path):
     out = tmp_path / "c.json"
-    example = Path(sys.modules["interchange"].__file__).parent / "wire" / "examples" / "fitting-report.json"
+    example = EXAMPLES / "fitting-report.json"
     assert main(["canonicalize", str(example), "-o", str(out)]) == 0
     assert out.read_bytes() == (GOLDEN / "fitting-report.canonical.json").read_bytes()
 
@@ -146,7 +151,7 @@ def test_canonicalize_bad_input_writes_nothing(tmp_path, capsys, fitting_example
 
 
 def test_canonicalize_into_missing_directory_is_a_usage_error(tmp_path, capsys):
-    example = Path(sys.modules["interchange"].__file__).parent / "wire" / "examples" / "fitting-report.json"
+    example = EXAMPLES / "fitting-report.json"
     assert main(["canonicalize", str(example), "-o", str(tmp_path / "no" / "c.json")]) == 2
     assert "does not exist" in capsys.readouterr().err
 
@@ -267,8 +272,8 @@ def test_a_binary_stl_whose_header_overstates_its_triangles(tmp_path, capsys):
     ["--face-normal", "0,-1,0", "--up", "0,0,1"],
 ])
 def test_axes_can_be_typed_as_the_help_shows(tmp_path, capsys, argv):
-    from tests.meshes import box
     from interchange.head.mesh_io import write_obj
+    from tests.meshes import box
 
     v, f = box(100, 80, 40)
     write_obj(tmp_path / "box.obj", v, f)
@@ -279,8 +284,8 @@ def test_axes_can_be_typed_as_the_help_shows(tmp_path, capsys, argv):
 
 
 def test_a_bad_axis_names_the_option_and_the_forms(tmp_path, capsys):
-    from tests.meshes import box
     from interchange.head.mesh_io import write_obj
+    from tests.meshes import box
 
     v, f = box(100, 80, 40)
     write_obj(tmp_path / "box.obj", v, f)

@@ -72,3 +72,23 @@ def test_the_installed_package_works_from_anywhere(installed, tmp_path):
     proc = _run([cli, "conform"], tmp_path, env)
     assert proc.returncode == 2 and 'pip install "interchange-golf[mujoco]"' in proc.stderr
     assert sys.executable != str(python)
+
+
+@pytest.mark.slow
+def test_only_the_interchange_package_is_installed(installed, tmp_path):
+    """The adapters and the harness live under the package's namespace: no top-level
+    ``backends`` or ``conformance`` in site-packages, and their modules import as
+    ``interchange.backends`` / ``interchange.conformance`` from any folder."""
+    python, _ = installed
+    for name in ("backends", "conformance", "schemas"):
+        proc = _run([str(python), "-c", f"import {name}"], tmp_path)
+        assert proc.returncode == 1 and "ModuleNotFoundError" in proc.stderr, (name, proc.stderr)
+    proc = _run([str(python), "-c",
+                 "import interchange.backends.base as b, interchange.conformance.runner as r,"
+                 " interchange.schemas as s; print(b.__file__); print(r.__file__)"], tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert all("site-packages/interchange/" in line for line in proc.stdout.split())
+    proc = _run([str(python), "-c", "import sysconfig, os; "
+                 "print(os.listdir(sysconfig.get_paths()['purelib']))"], tmp_path)
+    top = eval(proc.stdout)  # a list literal printed by the venv's own Python
+    assert "interchange" in top and not {"backends", "conformance", "schemas"} & set(top)

@@ -2,17 +2,16 @@
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 
-from interchange.oracles import closed_form as cf
 from interchange import wire
 from interchange.club.head_body import head_tip_body
+from interchange.oracles import closed_form as cf
+from interchange.spatial import mirror_inertia, mirror_vector
 from interchange.wire.lint import lint
 from interchange.wire.lint.fitting_document import predicted_frequency_hz
 from interchange.wire.lint.thresholds import thresholds
-from interchange.spatial import mirror_inertia, mirror_vector
 from tests.conftest import crafted_club, example_json, set_at
 
 
@@ -136,8 +135,8 @@ def test_left_handed_head_is_the_mirror_image():
     right = head_tip_body(wire.from_json(crafted_club(cg_mm=cg, inertia_g_cm2=inertia)))
     left = head_tip_body(wire.from_json(crafted_club(cg_mm=cg, inertia_g_cm2=inertia,
                                                      handedness="left")))
-    np.testing.assert_allclose(left.cg_from_tip_in_butt_m, mirror_vector(right.cg_from_tip_in_butt_m),
-                               atol=1e-15)
+    np.testing.assert_allclose(left.cg_from_tip_in_butt_m,
+                               mirror_vector(right.cg_from_tip_in_butt_m), atol=1e-15)
     np.testing.assert_allclose(left.inertia_cg_in_butt_kg_m2,
                                mirror_inertia(right.inertia_cg_in_butt_kg_m2), atol=1e-18)
 

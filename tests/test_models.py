@@ -12,11 +12,23 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from interchange.wire import canonical_json
-
 from interchange import wire
+from interchange.units import (
+    CC,
+    CPM,
+    DEG,
+    G_CM2,
+    G_PER_M,
+    INCH,
+    M_PER_G,
+    MM,
+    PCT,
+    RPM,
+    RPM_PER_DEG,
+    G,
+)
+from interchange.wire import canonical_json
 from interchange.wire.models import DeliveryTrajectory, FittingDocument, FittingReport
-from interchange.units import CC, CPM, DEG, G, G_CM2, G_PER_M, INCH, M_PER_G, MM, PCT, RPM, RPM_PER_DEG
 from tests.conftest import EXAMPLE_NAMES, example_json
 
 GOLDEN = Path(__file__).parent / "golden"

@@ -18,8 +18,18 @@ import pytest
 from interchange.backends import base
 from interchange.backends.plant import TreePlant
 from interchange.errors import ModelError
-from interchange.multibody.tree import (FIXED, FREE, GIMBAL_XYZ, REVOLUTE, WORLD, Body, Frame,
-                                        Inertial, Joint, MultibodyTree)
+from interchange.multibody.tree import (
+    FIXED,
+    FREE,
+    GIMBAL_XYZ,
+    REVOLUTE,
+    WORLD,
+    Body,
+    Frame,
+    Inertial,
+    Joint,
+    MultibodyTree,
+)
 from interchange.spatial import RigidTransform, rotation_about_axis, rotation_vector
 from tests.conftest import require_module
 
@@ -44,11 +54,16 @@ def _pose(axis, angle, translation) -> RigidTransform:
 
 def hand_built_tree() -> MultibodyTree:
     bodies = (
-        Body("base", Inertial(2.0, [0.01, 0.02, -0.03], _inertia(0.02, 0.03, 0.025, 1e-3, -2e-3, 1.5e-3))),
-        Body("arm", Inertial(1.0, [0.0, 0.01, 0.15], _inertia(8e-3, 9e-3, 2e-3, 0.0, 4e-4, -3e-4))),
-        Body("hand", Inertial(0.5, [0.01, 0.0, 0.05], _inertia(2e-3, 2.5e-3, 1e-3, 2e-4, 0.0, 1e-4))),
-        Body("tool", Inertial(0.3, [0.0, 0.02, 0.1], _inertia(1.2e-3, 1e-3, 4e-4, 0.0, 1e-4, 0.0))),
-        Body("branch", Inertial(0.4, [0.05, 0.0, 0.0], _inertia(4e-4, 1e-3, 1.1e-3, 1e-4, 0.0, 0.0))),
+        Body("base", Inertial(2.0, [0.01, 0.02, -0.03],
+                              _inertia(0.02, 0.03, 0.025, 1e-3, -2e-3, 1.5e-3))),
+        Body("arm", Inertial(1.0, [0.0, 0.01, 0.15],
+                             _inertia(8e-3, 9e-3, 2e-3, 0.0, 4e-4, -3e-4))),
+        Body("hand", Inertial(0.5, [0.01, 0.0, 0.05],
+                              _inertia(2e-3, 2.5e-3, 1e-3, 2e-4, 0.0, 1e-4))),
+        Body("tool", Inertial(0.3, [0.0, 0.02, 0.1],
+                              _inertia(1.2e-3, 1e-3, 4e-4, 0.0, 1e-4, 0.0))),
+        Body("branch", Inertial(0.4, [0.05, 0.0, 0.0],
+                                _inertia(4e-4, 1e-3, 1.1e-3, 1e-4, 0.0, 0.0))),
     )
     joints = (
         Joint("float", FREE, WORLD, "base", _pose([1, 2, 3], 0.3, [0.1, -0.2, 0.5])),

@@ -67,7 +67,8 @@ def test_the_documented_table_lists_every_defect_and_pair():
 @pytest.mark.slow
 def test_the_documented_margins_are_this_runs(harness):
     """Runs after the parametrised test (same module): each documented error/budget is the
-    measured one to 2 % (the table is regenerated with python -m interchange.conformance.mutations)."""
+    measured one to 2 % (the table is regenerated with python -m
+    interchange.conformance.mutations)."""
     if not RESULTS:
         pytest.skip("needs the parametrised test's runs (run the whole module)")
     rows = _documented_rows()

@@ -8,12 +8,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from interchange import wire
 from interchange.backends import base
 from interchange.backends.base import SimulationError
-from interchange import wire
 from interchange.club.model import build_club_model
-from interchange.club.rigs import CantileverRig, DrivenRig, FreeVibrationRig
 from interchange.club.plant import build_plant
+from interchange.club.rigs import CantileverRig, DrivenRig, FreeVibrationRig
 from tests.conftest import example_json, require_module
 
 N = 20
@@ -67,7 +67,7 @@ def test_the_model_serialises_and_reloads_to_the_same_mass_matrix(tmp_path):
     import opensim as osim
 
     plant = _plant("opensim", CantileverRig(0.127))
-    plant.set_tip_load(np.array([1.0, 0.0, 0.0]), np.zeros(3))  # its actuators are made on first use
+    plant.set_tip_load(np.array([1.0, 0.0, 0.0]), np.zeros(3))  # makes the load's actuators
     path = tmp_path / "club.osim"
     plant.tree_plant.engine.to_osim_xml(str(path))
     reloaded = osim.Model(str(path))

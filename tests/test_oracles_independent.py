@@ -1,6 +1,7 @@
 """Independent checks of the inputs the oracles and the lumped club share.
 
-The FE oracle (interchange.oracles.beam_fe) and the lumped club (interchange.club.model) both read the
+The FE oracle (interchange.oracles.beam_fe) and the lumped club (interchange.club.model) both read
+the
 shaft through ShaftProfile, the head through head_tip_body and the grip through
 club_linear_mass; an error there would move oracle and engines together and no comparison
 would see it. Each is checked here against a computation written separately: scipy quadrature
@@ -16,14 +17,14 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from interchange.conformance import oracles
-from interchange.conformance.oracles import FE_ELEMENTS
 from interchange import wire
-from interchange.oracles.beam_fe import TipBody, static_tip_load
 from interchange.club.head_body import head_tip_body
-from interchange.oracles.club_beam import club_beam_model
 from interchange.club.model import build_club_model
 from interchange.club.shaft_profile import ShaftProfile
+from interchange.conformance import oracles
+from interchange.conformance.oracles import FE_ELEMENTS
+from interchange.oracles.beam_fe import TipBody, static_tip_load
+from interchange.oracles.club_beam import club_beam_model
 from tests.conftest import crafted_club, example_json
 
 
@@ -89,7 +90,8 @@ def test_assembled_mass_is_the_shaft_plus_the_grip_by_quadrature():
 def test_polar_mass_bounds_a_real_tube_integrated_as_a_mesh():
     """j = λ r_o² (r_o = 15.5 mm / 2 at the butt, the documented 0.610 in) is the thin-wall
     limit: a real tube of that outer diameter and a 0.6 mm wall, integrated exactly as a
-    256-sided mesh (interchange.head.mesh_inertia, tested on closed forms), has j = λ (r_o² + r_i²)/2,
+    256-sided mesh (interchange.head.mesh_inertia, tested on closed forms), has j = λ (r_o² +
+    r_i²)/2,
     so the model's j exceeds it by 2 r_o²/(r_o² + r_i²) − 1 = 8.1 %: an upper bound, as stated."""
     import trimesh
 

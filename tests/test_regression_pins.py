@@ -10,15 +10,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from interchange.backends import base
 from interchange import wire
+from interchange.backends import base
 from interchange.club.model import build_club_model
-from interchange.head.driver import write_driver_head
+from interchange.club.plant import build_plant
+from interchange.club.rigs import DrivenRig
 from interchange.head.assembly import evaluate
 from interchange.head.document import head_fields
+from interchange.head.driver import write_driver_head
 from interchange.head.manifest import load_manifest
-from interchange.club.rigs import DrivenRig
-from interchange.club.plant import build_plant
 from tests.conftest import example_json, require_module
 
 

@@ -8,7 +8,7 @@ write), 2 for a usage problem, 130 on Ctrl-C.
 from __future__ import annotations
 
 import sys
-from typing import Sequence
+from collections.abc import Sequence
 
 from interchange.cli.parser import build_parser
 from interchange.errors import InterchangeError, UsageError

@@ -9,14 +9,13 @@ from typing import Any
 
 import numpy as np
 
-from interchange.wire import canonical_json
-
 from interchange import wire
-from interchange.club.model import DEFAULT_DAMPING_ALPHA_S, MAX_SEGMENTS, build_club_model
 from interchange.cli.options import parse_xyz
-from interchange.errors import EngineLimitError, InterchangeError, UsageError
-from interchange.wire.models.fitting_document import FittingDocument
+from interchange.club.model import DEFAULT_DAMPING_ALPHA_S, MAX_SEGMENTS, build_club_model
 from interchange.club.rigs import CantileverRig
+from interchange.errors import EngineLimitError, InterchangeError, UsageError
+from interchange.wire import canonical_json
+from interchange.wire.models.fitting_document import FittingDocument
 
 __all__ = ["cmd_modal", "cmd_static", "cmd_backends"]
 

@@ -10,14 +10,18 @@ from importlib import metadata, resources
 from pathlib import Path
 from typing import Any
 
-from interchange.wire import canonical_json
-
 from interchange import wire
 from interchange._version import __version__
 from interchange.atomic_io import atomic_write_bytes
 from interchange.cli.options import write_output
-from interchange.errors import (DocumentError, InterchangeError, JsonSyntaxError,
-                                UnknownWireVersionError, UsageError)
+from interchange.errors import (
+    DocumentError,
+    InterchangeError,
+    JsonSyntaxError,
+    UnknownWireVersionError,
+    UsageError,
+)
+from interchange.wire import canonical_json
 from interchange.wire.jsonio import read_json_file
 from interchange.wire.lint import Finding, lint, sort_findings
 from interchange.wire.lint.findings import from_violation

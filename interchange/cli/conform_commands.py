@@ -1,18 +1,13 @@
 """Handlers of ``interchange conform`` and ``interchange archive info|export``: parse, call the
-library (:func:`interchange.conformance.runner.run_suite`, :mod:`interchange.conformance.archive`), format."""
+library (:mod:`interchange.conformance.suite`, :mod:`interchange.conformance.archive`), format."""
 
 from __future__ import annotations
 
 import argparse
-import math
 import sys
-from dataclasses import dataclass
-from typing import Any
 
-from interchange.wire import canonical_json
-from interchange.atomic_io import atomic_write_bytes
 from interchange.cli.options import check_output_path, write_output
-from interchange.errors import UsageError
+from interchange.wire import canonical_json
 
 __all__ = ["cmd_conform", "cmd_archive_info", "cmd_archive_export"]
 
@@ -37,86 +32,22 @@ class _Progress:
             sys.stderr.flush()
 
 
-def _names(text: str, option: str) -> list[str]:
-    names = [n.strip() for n in text.split(",") if n.strip()]
-    if not names:
-        raise UsageError(f"{option} is empty")
-    repeated = sorted({n for n in names if names.count(n) > 1})
-    if repeated:
-        raise UsageError(f"{option} names {', '.join(repeated)} more than once (a backend is "
-                         "compared with the others, not with itself)")
-    return names
+def _names(text: str | None) -> list[str] | None:
+    return None if text is None else [n.strip() for n in text.split(",") if n.strip()]
 
 
-@dataclass
-class _Setup:
-    names: list[str]
-    skipped: list[dict[str, str]]
-    scenarios: list
-    budgets: Any
-    budgets_path: str
-    defects: dict
+def _plan(args: argparse.Namespace):
+    from interchange.conformance.suite import plan_suite
 
-
-def _backends(args: argparse.Namespace) -> tuple[list[str], list[dict[str, str]]]:
-    from interchange.backends.base import REGISTRY, available_backends, get_backend, skipped_backends
-
-    if args.backends in (None, "all"):
-        names, skipped = available_backends(), skipped_backends()
-    else:
-        names, skipped = _names(args.backends, "--backends"), []
-        for name in names:
-            get_backend(name)  # unknown or not installed: a usage error, exit 2
-    if args.require_backends:
-        required = (list(REGISTRY) if args.require_backends == "all"
-                    else _names(args.require_backends, "--require-backends"))
-        for name in required:
-            get_backend(name)
-            if name not in names:
-                raise UsageError(f"--require-backends names {name}, which --backends leaves out")
-    if not names:
-        raise UsageError('no engine backend is installed; pip install "interchange-golf[mujoco]" '
-                         "(or drake, dart, pybullet, opensim; 'interchange backends' lists them)")
-    return names, skipped
-
-
-def _planted(args: argparse.Namespace, names: list[str]) -> dict:
-    from interchange.backends.base import get_backend
-    from interchange.conformance.defects import get_defect
-
-    defects = {}
-    for text in args.plant_defect or []:
-        defect_name, _, backend = text.partition("@")
-        if not backend:
-            raise UsageError(f"--plant-defect {text!r}: give NAME@BACKEND, e.g. "
-                             f"damping_removed@{names[0]}")
-        if backend not in names:
-            raise UsageError(f"--plant-defect {text!r}: backend {backend!r} is not in this run "
-                             f"({', '.join(names)})")
-        if backend in defects:
-            raise UsageError(f"--plant-defect: one defect per backend ({backend} has two)")
-        defect = get_defect(defect_name)
-        if not defect.applies_to(get_backend(backend).default_settings):
-            raise UsageError(f"--plant-defect {text!r}: {defect.name} needs a fixed-step "
-                             f"backend; {backend} chooses its own steps")
-        defects[backend] = defect
-    return defects
-
-
-def _setup(args: argparse.Namespace) -> _Setup:
-    from interchange.conformance.budgets import default_budgets_path, load_budgets
-    from interchange.conformance.scenario import default_scenarios
-
-    names, skipped = _backends(args)
-    defects = _planted(args, names)
-    scenarios = default_scenarios([s.strip() for s in args.scenarios.split(",") if s.strip()]
-                                  if args.scenarios else None)
-    budgets_path = args.budgets or str(default_budgets_path())
-    budgets = load_budgets(budgets_path)  # unreadable or invalid: an input error, exit 1
+    require = (None if not args.require_backends else
+               "all" if args.require_backends == "all" else _names(args.require_backends))
+    plan = plan_suite(None if args.backends in (None, "all") else _names(args.backends),
+                      require=require, scenarios=_names(args.scenarios) if args.scenarios else None,
+                      budgets_path=args.budgets, defects=args.plant_defect or [])
     for option, name in ((args.archive, "--archive"), (args.junit, "--junit")):
         if option:
             check_output_path(option, name)
-    return _Setup(names, skipped, scenarios, budgets, budgets_path, defects)
+    return plan
 
 
 def _fmt(x: float | None) -> str:
@@ -148,20 +79,6 @@ def _table(verdicts, outputs) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _finite_or_none(x: float | None) -> float | None:
-    """JSON has no infinity: an error against a zero reference under a relative budget (worst
-    = inf) or an entry that judged only exact agreement (budget/worst = inf) is null."""
-    return x if x is None or math.isfinite(x) else None
-
-
-def _usage_json(uses) -> list[dict[str, Any]]:
-    return [{"entry": u.entry.budget.pointer, "selects": u.entry.describe(),
-             "kind": u.entry.budget.kind, "budget": u.entry.budget.value,
-             "measured": u.entry.budget.measured, "comparisons": u.comparisons,
-             "worst": _finite_or_none(u.worst), "worst_comparison": u.worst_comparison,
-             "budget_over_worst": _finite_or_none(u.factor)} for u in uses]
-
-
 def _usage_table(uses, max_factor: float) -> str:
     lines = [f"budget entries (budget/measured at most {max_factor:g} when set):",
              f"  {'entry':<12}{'selects':<62}{'kind':<5}{'budget':>10}{'measured':>10}"
@@ -176,74 +93,39 @@ def _usage_table(uses, max_factor: float) -> str:
 
 
 def cmd_conform(args: argparse.Namespace) -> int:
-    from interchange.backends.base import get_backend
-    from interchange.conformance.archive import ArchiveWriter
-    from interchange.conformance.budgets import budget_usage
-    from interchange.conformance.junit import junit_xml
-    from interchange.conformance.runner import run_suite
+    from interchange.conformance.suite import run_planned
 
-    setup = _setup(args)
-    for row in setup.skipped:
+    plan = _plan(args)
+    for row in plan.skipped_backends:
         print(f"interchange: skipping backend {row['name']}: {row['reason']} ({row['install']})",
               file=sys.stderr)
-    for backend, defect in setup.defects.items():
+    for backend, defect in plan.defects.items():
         print(f"interchange: planted defect {defect.name} in {backend}: {defect.summary} "
               "(this run is meant to fail)", file=sys.stderr)
-    archive = ArchiveWriter(args.archive) if args.archive else None
-    if archive is not None:
-        archive.add_inputs(setup.scenarios, setup.budgets_path)
-        for name in setup.names:
-            backend = get_backend(name)
-            archive.add_engine(name, backend.version(), backend.default_settings.to_json(),
-                               setup.defects[name].name if name in setup.defects else None)
-    progress = _Progress(len(setup.scenarios) * len(setup.names))
-    complete, reason = False, ""
+    progress = _Progress(len(plan.scenarios) * len(plan.backends))
     try:
-        suite = run_suite(setup.scenarios, setup.names, setup.budgets,
-                          segment_poses=archive is not None, defects=setup.defects,
-                          on_start=progress.show,
-                          on_output=(lambda sc, out: archive.add_output(sc, out, setup.names))
-                          if archive is not None else None,
-                          on_verdicts=archive.add_verdicts if archive is not None else None)
-        complete = True
-    except KeyboardInterrupt:
-        reason = "interrupted (Ctrl-C)"
-    except BaseException as exc:  # a crash: still leave a readable archive, then re-raise
-        reason = f"stopped by {type(exc).__name__}: {exc}"
-        raise
+        result = run_planned(plan, archive_path=args.archive, junit_path=args.junit,
+                             on_start=progress.show)
     finally:
         progress.clear()
-        if archive is not None:
-            archive.close(complete, reason)
-            if not complete:
-                print(f"interchange: {reason}; {archive.path} is a readable archive of what "
-                      f"finished: {', '.join(archive.finished) or 'nothing'}", file=sys.stderr)
-    if not complete:
-        print(f"interchange: {reason}", file=sys.stderr)
+    if not result.complete:
+        if result.archive:
+            print(f"interchange: {result.stopped_because}; {result.archive} is a readable "
+                  f"archive of what finished: {', '.join(result.archived_runs) or 'nothing'}",
+                  file=sys.stderr)
+        print(f"interchange: {result.stopped_because}", file=sys.stderr)
         return 130
-    verdicts = suite.verdicts
-    passed = all(v.passed for v in verdicts)
-    uses = budget_usage(setup.budgets, verdicts)
-    if args.junit:
-        atomic_write_bytes(args.junit, junit_xml(verdicts))
     if args.format == "json":
-        sys.stdout.write(canonical_json.dumps({
-            "passed": passed, "backends": setup.names, "skipped_backends": setup.skipped,
-            "skipped_runs": suite.skipped,
-            "planted_defects": {b: d.name for b, d in setup.defects.items()},
-            "scenarios": [s.name for s in setup.scenarios],
-            "budgets": setup.budgets_path, "archive": args.archive,
-            "verdicts": [v.to_json() for v in verdicts],
-            "budget_usage": _usage_json(uses)}))
+        sys.stdout.write(canonical_json.dumps(result.to_json()))
     else:
-        sys.stdout.write(_table(verdicts, suite.outputs))
-        for note in suite.skipped:
+        sys.stdout.write(_table(result.verdicts, result.outputs))
+        for note in result.skipped_runs:
             print(f"skipped: {note}")
         if args.budget_report:
-            sys.stdout.write("\n" + _usage_table(uses, setup.budgets.max_factor))
+            sys.stdout.write("\n" + _usage_table(result.budget_use, plan.budgets.max_factor))
         if args.archive:
             print(f"archive: {args.archive}")
-    return 0 if passed else 1
+    return 0 if result.passed else 1
 
 
 def cmd_archive_info(args: argparse.Namespace) -> int:

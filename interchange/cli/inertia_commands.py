@@ -10,18 +10,23 @@ from typing import Any
 
 import numpy as np
 
-from interchange.wire import canonical_json
-
 from interchange import wire
-from interchange.head.driver import DriverHeadParams, write_driver_head
 from interchange.cli.options import parse_xyz
 from interchange.errors import UsageError
 from interchange.head.assembly import HeadResult, evaluate, head_rotation_from_mesh
 from interchange.head.document import head_fields, update_document
-from interchange.head.manifest import (LENGTH_UNITS, HeadFrameSpec, Manifest, axes_from_option,
-                                       load_manifest, single_mesh_manifest)
+from interchange.head.driver import DriverHeadParams, write_driver_head
+from interchange.head.manifest import (
+    LENGTH_UNITS,
+    HeadFrameSpec,
+    Manifest,
+    axes_from_option,
+    load_manifest,
+    single_mesh_manifest,
+)
 from interchange.head.materials import MATERIALS, check_density, check_head_mass
 from interchange.head.mesh_io import MESH_SUFFIXES
+from interchange.wire import canonical_json
 from interchange.wire.models.fitting_document import FittingDocument
 
 __all__ = ["cmd_inertia", "cmd_driver_head", "result_to_json"]
@@ -159,7 +164,8 @@ def _text(result: HeadResult, data: dict[str, Any]) -> str:
     if len(result.parts) > 1:
         lines.append("  parts:")
         for p in result.parts:
-            lines.append(f"    {p.spec.name:<12} {p.spec.kind:<7} {p.properties.mass_kg * 1e3:10.4f} g"
+            grams = p.properties.mass_kg * 1e3
+            lines.append(f"    {p.spec.name:<12} {p.spec.kind:<7} {grams:10.4f} g"
                          + ("" if p.density_kg_m3 is None else f"  {p.density_kg_m3:g} kg/m³"))
     head = data["head"]
     lines.append(f"  fitting-document head ({result.frame.hand}-handed):")

@@ -6,8 +6,8 @@ import argparse
 
 from interchange._version import __version__
 from interchange.cli import club_commands, commands, conform_commands, inertia_commands
-from interchange.club.rigs import FREQUENCY_CLAMP_M
 from interchange.club.model import DEFAULT_SEGMENTS
+from interchange.club.rigs import FREQUENCY_CLAMP_M
 from interchange.head.materials import MATERIALS
 
 __all__ = ["build_parser"]

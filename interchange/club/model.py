@@ -36,10 +36,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from interchange.club.head_body import HeadBody, head_tip_body
-from interchange.errors import ModelError
-from interchange.wire.models.fitting_document import FittingDocument
 from interchange.club.shaft_profile import ShaftProfile, club_linear_mass
+from interchange.errors import ModelError
 from interchange.spatial import head_in_tip_frame
+from interchange.wire.models.fitting_document import FittingDocument
 
 __all__ = ["RigidPart", "SpringJoint", "ClubModel", "build_club_model", "DEFAULT_SEGMENTS",
            "MAX_SEGMENTS",

@@ -20,8 +20,8 @@ from interchange.club.tree import club_tree, segment_name
 from interchange.errors import ModelError
 from interchange.spatial import RigidTransform, ShaftDeflection, cross3, shaft_deflection
 
-__all__ = ["ClubPlant", "build_plant", "declared_club_settings", "head_pose_from_tip", "face_centre_velocity",
-           "head_twist_at_face_centre", "refuse_grip_load_when_clamped"]
+__all__ = ["ClubPlant", "build_plant", "declared_club_settings", "head_pose_from_tip",
+           "face_centre_velocity", "head_twist_at_face_centre", "refuse_grip_load_when_clamped"]
 
 
 def refuse_grip_load_when_clamped(rig: Rig) -> None:

@@ -51,7 +51,8 @@ class CantileverRig(_Clamped):
 
 @dataclass(frozen=True)
 class FreeVibrationRig(_Clamped):
-    """The clamped club released from a tip load (:func:`interchange.conformance.procedures.ring_down`)."""
+    """The clamped club released from a tip load
+    (:func:`interchange.conformance.procedures.release`)."""
 
     clamp_m: float = FREQUENCY_CLAMP_M
     name: str = "free_vibration"

@@ -37,7 +37,7 @@ class ShaftProfile:
     lambda_samples_kg_m: np.ndarray
 
     @staticmethod
-    def from_shaft(shaft: Shaft) -> "ShaftProfile":
+    def from_shaft(shaft: Shaft) -> ShaftProfile:
         a = shaft.profile_arrays()
         return ShaftProfile(shaft.total_length_m, a["station_m"], a["ei_nm2"], a["gj_nm2"],
                             a["linear_mass_kg_m"])

@@ -18,8 +18,16 @@ import numpy as np
 from interchange.club.model import ClubModel
 from interchange.club.rigs import Rig
 from interchange.errors import ModelError
-from interchange.multibody.tree import (FREE, GIMBAL_XYZ, WORLD, Body, Frame, Inertial, Joint,
-                                        MultibodyTree)
+from interchange.multibody.tree import (
+    FREE,
+    GIMBAL_XYZ,
+    WORLD,
+    Body,
+    Frame,
+    Inertial,
+    Joint,
+    MultibodyTree,
+)
 from interchange.spatial import RigidTransform
 
 __all__ = ["club_tree", "check_fits", "HEAD", "GRIP", "segment_name"]
@@ -74,4 +82,5 @@ def club_tree(model: ClubModel, rig: Rig) -> MultibodyTree:
               Frame("head_cg", HEAD, RigidTransform(head_axes, model.head.cg_from_tip_in_butt_m)),
               Frame("face_centre", HEAD, RigidTransform(head_axes,
                                                         model.face_centre_from_tip_in_butt_m)))
-    return MultibodyTree(tuple(bodies), tuple(joints), frames, np.zeros(3), name=f"club on {rig.name}")
+    return MultibodyTree(tuple(bodies), tuple(joints), frames, np.zeros(3),
+                         name=f"club on {rig.name}")

@@ -20,8 +20,8 @@ from interchange import wire
 from interchange.atomic_io import atomic_write_bytes
 from interchange.errors import InterchangeError
 from interchange.head.assembly import HeadResult, document_rotation_from_mesh
+from interchange.units import CC, G_CM2, MM, G
 from interchange.wire.models.fitting_document import CgOffset, FittingDocument, HeadInertia
-from interchange.units import CC, G, G_CM2, MM
 
 __all__ = ["WIRE_RESOLUTION", "head_fields", "update_document", "head_in_document_axes"]
 

@@ -24,11 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from interchange.wire import canonical_json
 from interchange.atomic_io import atomic_write_bytes
 from interchange.errors import ModelError
 from interchange.head.mesh_check import signed_volume
 from interchange.head.mesh_io import obj_bytes
+from interchange.wire import canonical_json
 
 __all__ = ["DriverHeadParams", "DriverHeadMeshes", "driver_head_meshes", "write_driver_head",
            "piecewise_ellipsoid_level"]
@@ -189,7 +189,8 @@ def driver_head_meshes(params: DriverHeadParams = DriverHeadParams()) -> DriverH
 
 def write_driver_head(directory: str | Path,
                       params: DriverHeadParams = DriverHeadParams()) -> Path:
-    """Write body.obj, crown.obj, weight.obj, envelope.obj and manifest.json; returns the manifest."""
+    """Write body.obj, crown.obj, weight.obj, envelope.obj and manifest.json; returns the
+    manifest's path."""
     meshes = driver_head_meshes(params)
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)

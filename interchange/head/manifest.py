@@ -11,15 +11,16 @@ one-part manifest through :func:`single_mesh_manifest`.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal, Sequence
+from typing import Any, Literal
 
 import numpy as np
 
 from interchange.errors import DocumentError, Violation
-from interchange.wire.jsonio import pointer_join, read_json_file, read_toml_file
 from interchange.head.materials import MATERIALS
+from interchange.wire.jsonio import pointer_join, read_json_file, read_toml_file
 from interchange.wire.validation import schema_violations
 
 __all__ = ["MANIFEST_VERSION", "LENGTH_UNITS", "PartSpec", "HeadFrameSpec", "Manifest",

@@ -88,4 +88,5 @@ def mesh_mass_properties(vertices: ArrayLike, faces: ArrayLike,
     covariance_cg = second / 120.0 - volume * np.outer(cg_local, cg_local)  # ∫(x−cg)(x−cg)ᵀ dV
     inertia_cg = density_kg_m3 * (np.trace(covariance_cg) * np.eye(3) - covariance_cg)
     return MassProperties(volume_m3=volume, mass_kg=density_kg_m3 * volume,
-                          cg_m=origin + cg_local, inertia_cg_kg_m2=0.5 * (inertia_cg + inertia_cg.T))
+                          cg_m=origin + cg_local,
+                          inertia_cg_kg_m2=0.5 * (inertia_cg + inertia_cg.T))

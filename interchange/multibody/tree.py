@@ -72,7 +72,7 @@ class Inertial:
         object.__setattr__(self, "inertia_about_com_kg_m2", inertia)
 
     @staticmethod
-    def massless() -> "Inertial":
+    def massless() -> Inertial:
         return Inertial(0.0, np.zeros(3), np.zeros((3, 3)))
 
 

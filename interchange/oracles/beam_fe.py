@@ -16,8 +16,8 @@ y = z × x). Node DOFs, in order: u_x, u_y, θ_x, θ_y, θ_z (small rotations), 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 

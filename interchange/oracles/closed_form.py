@@ -18,7 +18,7 @@ Sources:
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 __all__ = ["tip_force_deflection", "tip_force_slope", "tip_moment_deflection", "tip_moment_slope",
            "torsion_angle", "bending_frequencies_tip_mass_hz", "torsion_frequencies_tip_inertia_hz"]

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from interchange.club.head_body import head_tip_body
 from interchange.club.rigs import FREQUENCY_CLAMP_M
+from interchange.club.shaft_profile import ShaftProfile, club_linear_mass
 from interchange.oracles.beam_fe import BeamModel, TipBody
 from interchange.wire.models.fitting_document import FittingDocument
-from interchange.club.shaft_profile import ShaftProfile, club_linear_mass
 
 __all__ = ["club_beam_model", "tip_body"]
 

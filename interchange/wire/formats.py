@@ -1,5 +1,10 @@
 """The wire formats: registry, loading (parse → validate → typed model) and canonical dumping.
 
+Each format is one :class:`WireFormat` record — version, short name, schema file, typed model,
+cross-field rules, lint, bundled example — and :func:`register` makes it known to loading,
+validation, ``interchange schema``, ``lint`` and ``examples`` at once: a new format is one
+registration (plus its schema, model, rules, lint and example files).
+
 ``load(path)`` returns the typed model of whichever supported format the file declares in
 ``wire_version``; every failure is an :class:`~interchange.errors.InterchangeError` naming the
 file, the JSON pointer, the constraint and the value. ``dump_bytes(model)`` is canonical: the
@@ -8,19 +13,22 @@ same model gives the same bytes in any process (see :mod:`interchange.wire.canon
 
 from __future__ import annotations
 
+import importlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Union
 
-from interchange.wire import canonical_json
 from interchange.atomic_io import atomic_write_bytes
 from interchange.errors import DocumentError, UnknownWireVersionError, Violation
+from interchange.wire import canonical_json, validation
 from interchange.wire.jsonio import parse_json, read_json_file
 from interchange.wire.models import DeliveryTrajectory, FittingDocument, FittingReport
 from interchange.wire.models._mapping import from_wire, to_wire
-from interchange.wire.validation import SCHEMA_FILES, schema_for, schema_violations, semantic_violations
+from interchange.wire.validation import SCHEMA_FILES, schema_for, schema_violations
 
-__all__ = ["WireFormat", "FORMATS", "SUPPORTED_VERSIONS", "Document", "load", "loads",
+__all__ = ["WireFormat", "register", "format_of_model", "FORMATS", "SUPPORTED_VERSIONS",
+           "Document", "load", "loads",
            "from_json", "to_json", "dump_bytes", "dump_text", "write", "resolve_format",
            "check", "detect_wire_version"]
 
@@ -29,28 +37,70 @@ Document = Union[FittingDocument, DeliveryTrajectory, FittingReport]
 
 @dataclass(frozen=True)
 class WireFormat:
-    """One wire format: its version string, short name, schema file and typed model."""
+    """One wire format: everything the project knows about it, in one record.
+
+    ``rules`` checks the cross-field constraints a schema cannot state (pointers into the
+    document); ``lint`` is ``"module:function"`` (imported when first used: the physical lint
+    needs the club and oracle packages, which themselves read wire documents) taking the typed
+    model and returning findings; ``example`` is the bundled example's file name in
+    :mod:`interchange.wire.examples`.
+    """
 
     wire_version: str
     short_name: str
+    schema_file: str
     model: type
-
-    @property
-    def schema_file(self) -> str:
-        return SCHEMA_FILES[self.wire_version]
+    rules: Callable[[dict[str, Any]], list[Violation]]
+    lint: str
+    example: str
 
     def schema(self) -> dict[str, Any]:
         return schema_for(self.wire_version)
 
+    def lint_findings(self, model: Any) -> list:
+        module, _, function = self.lint.partition(":")
+        return getattr(importlib.import_module(module), function)(model)
 
-FORMATS: dict[str, WireFormat] = {
-    f.wire_version: f
-    for f in (
-        WireFormat("golf-club/fitting-document/v1", "fitting-document", FittingDocument),
-        WireFormat("swing-sim/delivery-trajectory/v1", "delivery-trajectory", DeliveryTrajectory),
-        WireFormat("golf-club/fitting-report/v1", "fitting-report", FittingReport),
-    )
-}
+
+FORMATS: dict[str, WireFormat] = {}
+
+
+def register(fmt: WireFormat) -> WireFormat:
+    """Make ``fmt`` known everywhere (refusing a second format with its version or name)."""
+    clashes = [f for f in FORMATS.values()
+               if fmt.wire_version == f.wire_version or fmt.short_name == f.short_name]
+    if clashes or fmt.wire_version in SCHEMA_FILES:
+        raise ValueError(f"wire format {fmt.wire_version} ({fmt.short_name}) is registered twice")
+    FORMATS[fmt.wire_version] = fmt
+    SCHEMA_FILES[fmt.wire_version] = fmt.schema_file
+    return fmt
+
+
+register(WireFormat("golf-club/fitting-document/v1", "fitting-document",
+                    "fitting-document.v1.schema.json", FittingDocument,
+                    validation.fitting_document_rules,
+                    "interchange.wire.lint.fitting_document:lint_fitting_document",
+                    "fitting-document.json"))
+register(WireFormat("swing-sim/delivery-trajectory/v1", "delivery-trajectory",
+                    "delivery-trajectory.v1.schema.json", DeliveryTrajectory,
+                    validation.delivery_trajectory_rules,
+                    "interchange.wire.lint.other_formats:lint_delivery_trajectory",
+                    "delivery-trajectory.json"))
+register(WireFormat("golf-club/fitting-report/v1", "fitting-report",
+                    "fitting-report.v1.schema.json", FittingReport,
+                    validation.fitting_report_rules,
+                    "interchange.wire.lint.other_formats:lint_fitting_report",
+                    "fitting-report.json"))
+
+
+def format_of_model(model: Any) -> WireFormat:
+    """The format whose typed model ``model`` is."""
+    for fmt in FORMATS.values():
+        if isinstance(model, fmt.model):
+            return fmt
+    raise TypeError(f"{type(model).__name__} is not the model of a registered wire format")
+
+
 SUPPORTED_VERSIONS: list[str] = list(FORMATS)
 
 
@@ -79,7 +129,7 @@ def check(data: Any, source: str) -> WireFormat:
     fmt = detect_wire_version(data, source)
     violations = schema_violations(data, fmt.wire_version)
     if not violations:
-        violations = semantic_violations(data, fmt.wire_version)
+        violations = fmt.rules(data)
     if violations:
         raise DocumentError(source, violations)
     return fmt

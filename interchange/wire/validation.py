@@ -14,25 +14,24 @@ import json
 import math
 from importlib import resources
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import jsonschema
 
 from interchange.errors import Violation
 from interchange.wire.jsonio import pointer_join
 
-__all__ = ["QUATERNION_NORM_TOLERANCE", "schema_for", "schema_violations", "semantic_violations",
-           "SCHEMA_FILES"]
+__all__ = ["QUATERNION_NORM_TOLERANCE", "schema_for", "schema_violations", "SCHEMA_FILES",
+           "fitting_document_rules", "delivery_trajectory_rules", "fitting_report_rules"]
 
 #: |‖q‖ − 1| allowed for a wire quaternion. Four printed decimals per component (as in the
 #: article's example) put the norm within 1e-4 of 1; 1e-3 leaves room for that and nothing that
 #: changes a rotation visibly (1e-3 of norm is < 0.06° of angle after normalisation).
 QUATERNION_NORM_TOLERANCE = 1e-3
 
+#: Schema file of every document kind the project validates: the wire formats (registered by
+#: :func:`interchange.wire.formats.register`) and the project's own internal documents.
 SCHEMA_FILES: dict[str, str] = {
-    "golf-club/fitting-document/v1": "fitting-document.v1.schema.json",
-    "swing-sim/delivery-trajectory/v1": "delivery-trajectory.v1.schema.json",
-    "golf-club/fitting-report/v1": "fitting-report.v1.schema.json",
     "interchange/head-manifest/v1": "head-manifest.v1.schema.json",
     "interchange/conformance-scenario/v1": "conformance-scenario.v1.schema.json",
     "interchange/conformance-budgets/v1": "conformance-budgets.v1.schema.json",
@@ -125,7 +124,7 @@ def schema_violations(document: Any, wire_version: str) -> list[Violation]:
 
 # ----------------------------------------------------------------- cross-field constraints
 
-def _fitting_document(doc: dict[str, Any]) -> list[Violation]:
+def fitting_document_rules(doc: dict[str, Any]) -> list[Violation]:
     out: list[Violation] = []
     shaft = doc["shaft"]
     length = shaft["total_length_mm"]
@@ -154,7 +153,7 @@ def _fitting_document(doc: dict[str, Any]) -> list[Violation]:
     return out
 
 
-def _delivery_trajectory(doc: dict[str, Any]) -> list[Violation]:
+def delivery_trajectory_rules(doc: dict[str, Any]) -> list[Violation]:
     out: list[Violation] = []
     previous = None
     for i, sample in enumerate(doc["trajectory_samples"]):
@@ -173,7 +172,7 @@ def _delivery_trajectory(doc: dict[str, Any]) -> list[Violation]:
     return out
 
 
-def _fitting_report(doc: dict[str, Any]) -> list[Violation]:
+def fitting_report_rules(doc: dict[str, Any]) -> list[Violation]:
     out: list[Violation] = []
     seen: dict[str, int] = {}
     for i, candidate in enumerate(doc["candidate_comparison"]):
@@ -183,15 +182,3 @@ def _fitting_report(doc: dict[str, Any]) -> list[Violation]:
                                  f"must be unique (also used by candidate {seen[ref]})", ref))
         seen.setdefault(ref, i)
     return out
-
-
-_SEMANTIC: dict[str, Callable[[dict[str, Any]], list[Violation]]] = {
-    "golf-club/fitting-document/v1": _fitting_document,
-    "swing-sim/delivery-trajectory/v1": _delivery_trajectory,
-    "golf-club/fitting-report/v1": _fitting_report,
-}
-
-
-def semantic_violations(document: dict[str, Any], wire_version: str) -> list[Violation]:
-    """Cross-field constraints; call only on a document that passed its schema."""
-    return _SEMANTIC[wire_version](document)

@@ -8,10 +8,9 @@ from __future__ import annotations
 
 from typing import Any
 
+from interchange.wire.formats import format_of_model
 from interchange.wire.lint.findings import SEVERITY_ORDER, Finding
-from interchange.wire.lint.fitting_document import lint_fitting_document
-from interchange.wire.lint.other_formats import lint_delivery_trajectory, lint_fitting_report, lint_text
-from interchange.wire.models import DeliveryTrajectory, FittingDocument, FittingReport
+from interchange.wire.lint.other_formats import lint_text
 
 __all__ = ["lint", "Finding", "sort_findings"]
 
@@ -21,13 +20,6 @@ def sort_findings(findings: list[Finding]) -> list[Finding]:
 
 
 def lint(model: Any, wire_json: Any) -> list[Finding]:
-    """All lint findings for a validated document."""
-    if isinstance(model, FittingDocument):
-        found = lint_fitting_document(model)
-    elif isinstance(model, DeliveryTrajectory):
-        found = lint_delivery_trajectory(model)
-    elif isinstance(model, FittingReport):
-        found = lint_fitting_report(model)
-    else:
-        raise TypeError(f"no lint for {type(model).__name__}")
-    return sort_findings(found + lint_text(wire_json))
+    """All lint findings for a validated document: its format's lint (the registry's record)
+    and the text checks every format shares."""
+    return sort_findings(format_of_model(model).lint_findings(model) + lint_text(wire_json))

@@ -12,14 +12,14 @@ import math
 
 import numpy as np
 
-from interchange.oracles.beam_fe import modes
 from interchange.club.head_body import head_tip_body
+from interchange.club.shaft_profile import ShaftProfile
+from interchange.oracles.beam_fe import modes
 from interchange.oracles.club_beam import club_beam_model
+from interchange.units import CPM, G_CM2, MM, G
 from interchange.wire.lint.findings import Finding
 from interchange.wire.lint.thresholds import thresholds
 from interchange.wire.models.fitting_document import FittingDocument
-from interchange.club.shaft_profile import ShaftProfile
-from interchange.units import CPM, G, G_CM2, MM
 
 __all__ = ["lint_fitting_document", "predicted_frequency_hz"]
 
@@ -161,7 +161,8 @@ def _rules(doc: FittingDocument) -> list[Finding]:
     length_in = doc.shaft.total_length_m / 0.0254
     return (
         _rule("RULE_HEAD_MOI", _INERTIA + "/Izz_face_normal",
-              "head MOI about the vertical axis through the CG", G_CM2.to_wire(head.inertia_cg.izz_kg_m2),
+              "head MOI about the vertical axis through the CG",
+              G_CM2.to_wire(head.inertia_cg.izz_kg_m2),
               t["moi_max_g_cm2"], "g·cm²", kind in _WOODS)
         + _rule("RULE_HEAD_VOLUME", "/head/volume_cc", "head volume",
                 round(head.volume_m3 * 1e6, 9), t["volume_max_cc"], "cm³", kind in _WOODS)

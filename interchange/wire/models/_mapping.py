@@ -9,8 +9,9 @@ numbers converted by ``Unit.to_wire`` so that load → dump → load is the iden
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from types import MappingProxyType
-from typing import Any, Mapping, TypeVar
+from typing import Any, TypeVar
 
 from interchange.units import SI, Unit
 

@@ -6,13 +6,22 @@ orientation of the right-handed head frame in the world frame (docs/conventions.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
-from interchange.wire.models._mapping import nested, nested_list, number, raw, text, text_list, vector
 from interchange.units import DEG, MM
+from interchange.wire.models._mapping import (
+    nested,
+    nested_list,
+    number,
+    raw,
+    text,
+    text_list,
+    vector,
+)
 
 __all__ = ["DeliveryTrajectory", "EngineMetadata", "ReferenceFrames", "TrajectorySample",
            "Twist", "ShaftDeflection", "WIRE_VERSION"]

@@ -7,13 +7,14 @@ right-handed frames.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Literal, Mapping
+from typing import Any, Literal
 
 import numpy as np
 
+from interchange.units import CC, CPM, DEG, G_CM2, G_PER_M, INCH, MM, G
 from interchange.wire.models._mapping import nested, nested_list, number, raw, text
-from interchange.units import CC, CPM, DEG, G, G_CM2, G_PER_M, INCH, MM
 
 __all__ = ["FittingDocument", "ClubMetadata", "Head", "CgOffset", "HeadInertia", "Shaft",
            "ProfileSample", "HoselAdapter", "Grip", "WIRE_VERSION"]
@@ -94,7 +95,8 @@ class Shaft:
     frequency_hz: float = number("frequency_cpm", CPM)
 
     def profile_arrays(self) -> dict[str, np.ndarray]:
-        """Station samples as arrays: ``station_m``, ``ei_nm2``, ``gj_nm2``, ``linear_mass_kg_m``."""
+        """Station samples as arrays: ``station_m``, ``ei_nm2``, ``gj_nm2`` and
+        ``linear_mass_kg_m``."""
         return {
             "station_m": np.array([p.station_from_butt_m for p in self.profile]),
             "ei_nm2": np.array([p.ei_nm2 for p in self.profile]),

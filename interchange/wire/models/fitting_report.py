@@ -6,11 +6,12 @@ Angles in radians, spin in rad/s, percentages as fractions; sensitivities in SI 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
-from interchange.wire.models._mapping import nested, nested_list, number, raw, text
 from interchange.units import DEG, M_PER_G, MM, PCT, RPM, RPM_PER_DEG
+from interchange.wire.models._mapping import nested, nested_list, number, raw, text
 
 __all__ = ["FittingReport", "PlayerProfile", "Candidate", "DeliveryAtImpact", "ImpactLocation",
            "BallLaunch", "Dispersion", "Sensitivities", "Recommendation", "WIRE_VERSION"]

@@ -25,7 +25,7 @@ import numpy as np
 from interchange.backends.base import FIRST_ORDER_IMPLICIT, NumericalSettings, SimulationError
 from interchange.backends.plant import Wrench
 from interchange.multibody.tree import FIXED, FREE, WORLD, MultibodyTree
-from interchange.spatial import RigidTransform, cross3, matrix_to_quat
+from interchange.spatial import RigidTransform, cross3, matrix_to_quat, quat_to_matrix
 
 __all__ = ["BACKEND", "MujocoBackend", "MujocoEngine"]
 
@@ -167,6 +167,8 @@ class MujocoEngine:
     # ------------------------------------------------------------------ readings
     def body_pose(self, body: int) -> RigidTransform:
         b, d = self._body_ids[body], self._data
+        if body == self.tree.free_joint:  # its orientation is the state's own quaternion
+            return RigidTransform(quat_to_matrix(d.xquat[b]), d.xpos[b].copy())
         return RigidTransform(d.xmat[b].reshape(3, 3).copy(), d.xpos[b].copy())
 
     def body_twist(self, body: int, point_in_body_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

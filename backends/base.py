@@ -14,15 +14,18 @@ from __future__ import annotations
 import importlib
 import os
 import sys
+from collections.abc import Callable
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, replace
+from importlib import metadata
 from typing import Any, Protocol
 
 from interchange.errors import ModelError, SimulationError, UsageError
 from interchange.multibody.tree import MultibodyTree
 
-__all__ = ["NumericalSettings", "Backend", "BackendUnavailableError", "SimulationError",
-           "REGISTRY", "available_backends", "get_backend", "backend_status", "skipped_backends",
+__all__ = ["NumericalSettings", "Backend", "EngineBackend", "TREE_CAPABILITIES",
+           "BackendUnavailableError", "SimulationError", "REGISTRY", "available_backends",
+           "get_backend", "backend_status", "skipped_backends",
            "declared_settings", "FIRST_ORDER_IMPLICIT", "NO_NUMERICAL_DAMPING", "quiet_stderr"]
 
 
@@ -75,26 +78,52 @@ class NumericalSettings:
 
 
 class Backend(Protocol):
-    """An engine adapter. A backend that needs other settings for a tree with a free joint
-    (a free-floating root, such as the driven rig's grip) also has ``driven_settings``
-    (PyBullet), which :func:`declared_settings` returns for such a tree and ``backend_status``
-    reports."""
+    """An engine adapter: what the registry hands out (:class:`EngineBackend` is the one
+    implementation)."""
 
     name: str
     extra: str
     capabilities: frozenset[str]
     default_settings: NumericalSettings
+    free_base_settings: NumericalSettings | None
 
     def version(self) -> str: ...
     def build(self, tree: MultibodyTree, settings: NumericalSettings) -> Any:
         """The tree built in the engine: an :class:`~interchange.backends.plant.Engine`."""
 
 
+#: The rig procedures of the conformance harness a backend can run. Every backend that builds
+#: a tree runs them all; an engine that cannot (no momentum reading, say) declares fewer.
+TREE_CAPABILITIES = frozenset({"static", "modal", "free_vibration", "driven", "energies",
+                               "momentum"})
+
+
+@dataclass(frozen=True)
+class EngineBackend:
+    """A backend: its name, pip extra and distribution, the engine class that builds a tree,
+    and the settings it declares (``free_base_settings``: for a tree with a free joint, where
+    the engine needs other ones — PyBullet's explicit step)."""
+
+    name: str
+    extra: str
+    distribution: str
+    engine: Callable[[MultibodyTree, NumericalSettings], Any]
+    default_settings: NumericalSettings
+    free_base_settings: NumericalSettings | None = None
+    capabilities: frozenset[str] = TREE_CAPABILITIES
+
+    def version(self) -> str:
+        return metadata.version(self.distribution)
+
+    def build(self, tree: MultibodyTree, settings: NumericalSettings) -> Any:
+        return self.engine(tree, settings)
+
+
 def declared_settings(backend: Backend, tree: MultibodyTree) -> NumericalSettings:
-    """The settings ``backend`` declares for ``tree``: its ``driven_settings`` for a tree with a
-    free joint where it has them, else its ``default_settings``."""
-    if tree.free_joint is not None and hasattr(backend, "driven_settings"):
-        return backend.driven_settings
+    """The settings ``backend`` declares for ``tree``: its ``free_base_settings`` for a tree with
+    a free joint where it has them, else its ``default_settings``."""
+    if tree.free_joint is not None and backend.free_base_settings is not None:
+        return backend.free_base_settings
     return backend.default_settings
 
 
@@ -146,9 +175,9 @@ def backend_status() -> list[dict[str, Any]]:
                      "version": backend.version() if backend else None,
                      "capabilities": sorted(backend.capabilities) if backend else [],
                      "settings": backend.default_settings.to_json() if backend else None,
-                     # a backend whose driven rig needs other settings says so (PyBullet)
-                     "driven_settings": (backend.driven_settings.to_json()
-                                         if hasattr(backend, "driven_settings") else None),
+                     # a backend that needs other settings with a free base says so (PyBullet)
+                     "free_base_settings": (backend.free_base_settings.to_json()
+                                            if backend and backend.free_base_settings else None),
                      "install": f'pip install "interchange-golf[{extra}]"',
                      "reason": None if backend else f"not installed ({why})"})
     return rows

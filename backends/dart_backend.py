@@ -11,17 +11,15 @@ world frame (``getSpatialVelocity(offset, World, World)``).
 
 from __future__ import annotations
 
-from importlib import metadata
-
 import dartpy as dart
 import numpy as np
 
-from interchange.backends.base import FIRST_ORDER_IMPLICIT, NumericalSettings
+from interchange.backends.base import FIRST_ORDER_IMPLICIT, EngineBackend, NumericalSettings
 from interchange.backends.plant import Wrench
 from interchange.multibody.tree import FIXED, FREE, GIMBAL_XYZ, REVOLUTE, WORLD, MultibodyTree
 from interchange.spatial import RigidTransform
 
-__all__ = ["BACKEND", "DartBackend", "DartEngine"]
+__all__ = ["BACKEND", "DartEngine"]
 
 
 def _isometry(pose: RigidTransform) -> dart.math.Isometry3:
@@ -151,22 +149,10 @@ class DartEngine:
         return np.array([j.getSpringStiffness(i) for j, i in self._axes], float)
 
 
-class DartBackend:
-    name = "dart"
-    extra = "dart"
-    capabilities = frozenset({"static", "modal", "free_vibration", "driven", "energies",
-                              "momentum"})
-    default_settings = NumericalSettings(
+BACKEND = EngineBackend(
+    name="dart", extra="dart", distribution="dartpy", engine=DartEngine,
+    default_settings=NumericalSettings(
         integrator="semi-implicit Euler (DART World.step)", time_step_s=1e-4,
         stiffness_treatment="implicit (EulerJoint spring stiffness)",
         damping_treatment="implicit joint damping coefficients c = α k",
-        numerical_damping=FIRST_ORDER_IMPLICIT)
-
-    def version(self) -> str:
-        return metadata.version("dartpy")
-
-    def build(self, tree: MultibodyTree, settings: NumericalSettings) -> DartEngine:
-        return DartEngine(tree, settings)
-
-
-BACKEND = DartBackend()
+        numerical_damping=FIRST_ORDER_IMPLICIT))

@@ -15,8 +15,6 @@ SAP solver. Settling stops at a relative floor (:data:`SAP_SETTLE_RELATIVE`).
 
 from __future__ import annotations
 
-from importlib import metadata
-
 import numpy as np
 from pydrake.math import RigidTransform as DrakeTransform
 from pydrake.math import RotationMatrix
@@ -37,18 +35,24 @@ from pydrake.multibody.tree import (
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from interchange.backends.base import FIRST_ORDER_IMPLICIT, NumericalSettings, SimulationError
+from interchange.backends.base import (
+    FIRST_ORDER_IMPLICIT,
+    EngineBackend,
+    NumericalSettings,
+    SimulationError,
+)
 from interchange.backends.plant import Wrench
 from interchange.multibody.tree import FIXED, FREE, GIMBAL_XYZ, WORLD, MultibodyTree
 from interchange.spatial import RigidTransform, cross3
 
-__all__ = ["BACKEND", "DrakeBackend", "DrakeEngine", "SAP_SETTLE_RELATIVE"]
+__all__ = ["BACKEND", "DrakeEngine", "SAP_SETTLE_RELATIVE"]
 
 #: Settling stops when no angle moves more than this fraction of the largest joint angle in
-#: 0.05 s: SAP converges to a relative tolerance, and at rest its angles jitter by ~1e-10 rad per
-#: 0.05 s under a 1 N tip load (largest joint angle 1.5e-3 rad: 7e-8 of it) and proportionally
-#: less under smaller loads (measured). 3e-7 is 4.5e-10 rad at 1 N; an absolute 5e-10 rad, used
-#: before, stopped a 0.01 N equilibrium 0.2 % short.
+#: 0.05 s: SAP converges to a relative tolerance, and at rest its angles jitter in proportion to
+#: the load (measured on the lumped club: ~1e-10 rad per 0.05 s under a 1 N tip load, whose
+#: largest joint angle is 1.5e-3 rad: 7e-8 of it, and proportionally less under smaller loads).
+#: 3e-7 is 4.5e-10 rad at 1 N; an absolute 5e-10 rad, used before, stopped a 0.01 N equilibrium
+#: 0.2 % short.
 SAP_SETTLE_RELATIVE = 3e-7
 
 
@@ -233,22 +237,10 @@ class DrakeEngine:
         return h.translational().copy(), h.rotational().copy()
 
 
-class DrakeBackend:
-    name = "drake"
-    extra = "drake"
-    capabilities = frozenset({"static", "modal", "free_vibration", "driven", "energies",
-                              "momentum"})
-    default_settings = NumericalSettings(
+BACKEND = EngineBackend(
+    name="drake", extra="drake", distribution="drake", engine=DrakeEngine,
+    default_settings=NumericalSettings(
         integrator="discrete SAP", time_step_s=1e-4,
         stiffness_treatment="implicit (JointActuator PD gains p = k, desired state 0, in SAP)",
         damping_treatment="implicit joint damping c = α k",
-        numerical_damping=FIRST_ORDER_IMPLICIT)
-
-    def version(self) -> str:
-        return metadata.version("drake")
-
-    def build(self, tree: MultibodyTree, settings: NumericalSettings) -> DrakeEngine:
-        return DrakeEngine(tree, settings)
-
-
-BACKEND = DrakeBackend()
+        numerical_damping=FIRST_ORDER_IMPLICIT))

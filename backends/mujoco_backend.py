@@ -17,17 +17,23 @@ of going to the terminal and a ``MUJOCO_LOG.TXT`` in the user's directory.
 
 from __future__ import annotations
 
+import warnings
 from contextlib import contextmanager
 
 import mujoco
 import numpy as np
 
-from interchange.backends.base import FIRST_ORDER_IMPLICIT, NumericalSettings, SimulationError
+from interchange.backends.base import (
+    FIRST_ORDER_IMPLICIT,
+    EngineBackend,
+    NumericalSettings,
+    SimulationError,
+)
 from interchange.backends.plant import Wrench
 from interchange.multibody.tree import FIXED, FREE, WORLD, MultibodyTree
 from interchange.spatial import RigidTransform, cross3, matrix_to_quat, quat_to_matrix
 
-__all__ = ["BACKEND", "MujocoBackend", "MujocoEngine"]
+__all__ = ["BACKEND", "MujocoEngine"]
 
 
 @contextmanager
@@ -83,9 +89,11 @@ class MujocoEngine:
                     hinge.damping[0] = float(joint.damping_nms_rad[i])
                     hinge_names.append(hinge.name)
             bodies[body.name] = mj_body
-        with _warnings_captured([]) as warnings:  # never a MUJOCO_LOG.TXT in the user's folder
+        with _warnings_captured([]) as said:  # never a MUJOCO_LOG.TXT in the user's folder
             self._mj = spec.compile()
-        self.compile_warnings: list[str] = warnings
+        for text in said:  # shown as Python warnings instead
+            warnings.warn(f"MuJoCo, compiling {tree.name!r}: {text}", RuntimeWarning,
+                          stacklevel=3)
         self._data = mujoco.MjData(self._mj)
         self._body_ids = np.array([mujoco.mj_name2id(self._mj, mujoco.mjtObj.mjOBJ_BODY, b.name)
                                    for b in tree.bodies])
@@ -205,22 +213,10 @@ class MujocoEngine:
         return mass * self._data.subtree_linvel[0].copy(), self._data.subtree_angmom[0].copy()
 
 
-class MujocoBackend:
-    name = "mujoco"
-    extra = "mujoco"
-    capabilities = frozenset({"static", "modal", "free_vibration", "driven", "energies",
-                              "momentum"})
-    default_settings = NumericalSettings(
+BACKEND = EngineBackend(
+    name="mujoco", extra="mujoco", distribution="mujoco", engine=MujocoEngine,
+    default_settings=NumericalSettings(
         integrator="mjINT_DISCRETE", time_step_s=1e-4,
         stiffness_treatment="implicit (joint stiffness in the discrete integrator)",
         damping_treatment="implicit, stiffness-proportional joint damping c = α k",
-        numerical_damping=FIRST_ORDER_IMPLICIT)
-
-    def version(self) -> str:
-        return mujoco.__version__
-
-    def build(self, tree: MultibodyTree, settings: NumericalSettings) -> MujocoEngine:
-        return MujocoEngine(tree, settings)
-
-
-BACKEND = MujocoBackend()
+        numerical_damping=FIRST_ORDER_IMPLICIT))

@@ -25,27 +25,27 @@ overridden in the state, created the first time a point is loaded. A load or inp
 discontinuity, so the integrator restarts from the current state (zero-order hold exact).
 
 OpenSim's free joint uses body-fixed x-y-z Euler angles, singular when the middle angle reaches
-±90°. The joint's frames are turned so that its axes are (y, x, −z) of the body: a large
-rotation about the body's y (the driven club's swing-plane normal) is the first angle and a roll
-about its z (the shaft) the last, both unbounded; the middle one, a tilt about x, must stay
-below 90°. A free body within 5° of it raises :class:`SimulationError` rather than return a
-degraded answer. Logging is quieted to warnings on import.
+±90°. The joint's frames are turned so that its axes are (y, x, −z) of the body: rotations about
+the body's y (the first angle) and z (the last) are unbounded, and the tilt about its x (the
+middle one) must stay below 90° — a choice of this adapter, made for the trees it builds today
+(the driven club swings about its y and rolls about its z). A free body within 5° of the
+singularity raises :class:`SimulationError` rather than return a degraded answer. Logging is
+quieted to warnings on import.
 """
 
 from __future__ import annotations
 
 import math
-from importlib import metadata
 
 import numpy as np
 import opensim as osim
 
-from interchange.backends.base import NumericalSettings, SimulationError
+from interchange.backends.base import EngineBackend, NumericalSettings, SimulationError
 from interchange.backends.plant import Wrench
 from interchange.multibody.tree import FIXED, FREE, GIMBAL_XYZ, REVOLUTE, WORLD, MultibodyTree
 from interchange.spatial import RigidTransform, rotation_about_axis
 
-__all__ = ["BACKEND", "OpenSimBackend", "OpenSimEngine", "INTEGRATOR_ACCURACY", "MAX_STEP_S"]
+__all__ = ["BACKEND", "OpenSimEngine", "INTEGRATOR_ACCURACY", "MAX_STEP_S"]
 
 osim.Logger.setLevelString("warn")
 
@@ -398,24 +398,12 @@ class OpenSimEngine:
         self._sim.printToXML(path)
 
 
-class OpenSimBackend:
-    name = "opensim"
-    extra = "opensim"
-    capabilities = frozenset({"static", "modal", "free_vibration", "driven", "energies",
-                              "momentum"})
-    default_settings = NumericalSettings(
+BACKEND = EngineBackend(
+    name="opensim", extra="opensim", distribution="opensim", engine=OpenSimEngine,
+    default_settings=NumericalSettings(
         integrator=f"CPodes (implicit BDF, variable step up to the time step), accuracy "
                    f"{INTEGRATOR_ACCURACY:g}",
         time_step_s=MAX_STEP_S,
         stiffness_treatment="implicit (SpringGeneralizedForce, Newton iterations of CPodes)",
         damping_treatment="implicit SpringGeneralizedForce viscosity c = α k",
-        variable_step=True)
-
-    def version(self) -> str:
-        return metadata.version("opensim")
-
-    def build(self, tree: MultibodyTree, settings: NumericalSettings) -> OpenSimEngine:
-        return OpenSimEngine(tree, settings)
-
-
-BACKEND = OpenSimBackend()
+        variable_step=True))

@@ -75,11 +75,14 @@ class Engine(Protocol):
     def body_twist(self, body: int, point_in_body_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(ω, v of the point), world axes."""
     def mass_matrix(self) -> np.ndarray:
-        """The coordinates' block of the generalised mass matrix."""
+        """The coordinates' block of the generalised mass matrix (a free body's rows and
+        columns left out)."""
     def bias_forces(self) -> np.ndarray:
         """The generalised force on each coordinate that gives zero acceleration (inverse
-        dynamics at q̈ = 0 with no inputs): C(q, q̇) q̇ − τ_gravity + k q + c q̇. With a free
-        body, meaningful when it is at rest (engines' free-body accelerations then agree)."""
+        dynamics at q̈ = 0, a free body's acceleration zero too, no inputs):
+        C(q, q̇) q̇ − τ_gravity + k q + c q̇. Without a free body, q̈ = M⁻¹(u − b). With one,
+        the coordinates' accelerations also depend on the free body's, which these blocks
+        leave out; the rows agree between engines when the free body is at rest."""
     def stiffness(self) -> np.ndarray:
         """The coordinates' spring stiffness as the engine holds it."""
 
@@ -143,10 +146,10 @@ class TreePlant:
             else:
                 target = int(round(time_s / self.settings.time_step_s))
                 if target > self._steps:
-                    count, self._steps = target - self._steps, target
-                    self.engine.step(count)
+                    self.engine.step(target - self._steps)
+                    self._steps = target
         except SimulationError as exc:
-            raise SimulationError(f"{self.engine_name} became unstable by t = {self.time_s:.6g} s"
+            raise SimulationError(f"{self.engine_name} became unstable by t = {time_s:.6g} s"
                                   f" ({self._step_text()}): {exc}") from None
         self._check_finite()
 
@@ -217,9 +220,16 @@ class TreePlant:
         self.engine.set_generalized_forces(self._inputs.copy())
 
     # ------------------------------------------------------------------ statics
-    def settle(self, tolerance_rad: float = 1e-12, max_time_s: float = 30.0) -> None:
+    def settle(self, tolerance_rad: float = 1e-12, max_time_s: float = 30.0,
+               damping_alpha_s: float = SETTLE_DAMPING_ALPHA_S) -> None:
         """Static equilibrium under the held loads: the engine's own static solve where it has
-        one, else near-critical damping stepped to rest; the velocities are then zero."""
+        one, else stiffness-proportional damping c = ``damping_alpha_s`` · k (the default is
+        near-critical for a driver's first bending mode) stepped to rest; the velocities are
+        then zero. Every coordinate needs a spring (an unsprung one would not be damped)."""
+        unsprung = [c.name for c in self.tree.coordinates() if not c.stiffness_nm_rad > 0.0]
+        if unsprung:
+            raise ModelError(f"settling damps each coordinate in proportion to its spring; "
+                             f"{', '.join(unsprung)} has none")
         solve = getattr(self.engine, "solve_static", None)
         if solve is not None:
             if self._inputs.any() or self.tree.gravity_in_world_m_s2.any():
@@ -227,7 +237,7 @@ class TreePlant:
                                        "only (no gravity, no inputs)")
             solve(min(tolerance_rad, 1e-13))  # its iterations are cheap; converge fully
             return
-        self.engine.set_damping(SETTLE_DAMPING_ALPHA_S * self.tree.stiffness_nm_rad())
+        self.engine.set_damping(damping_alpha_s * self.tree.stiffness_nm_rad())
         try:
             step_until_at_rest(self, tolerance_rad, max_time_s,
                                relative=getattr(self.engine, "settle_relative", 0.0))

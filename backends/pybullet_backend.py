@@ -14,7 +14,7 @@ modes *including their damping*: with c = α k (α = 1e-4 s) the limit is about 
 the lumped club at N = 20, 1e-5 s is unstable and 2e-6 s stable (measured): 2e-6 s is declared.
 With a free base (the driven rig's grip, polar inertia 8.9e-7 kg·m² about the shaft) the
 stiffest damped mode is stiffer: 2e-6 s blows up within 1 ms (stable with α = 0, and at
-1.5e-6 s), so trees with a free joint declare 1e-6 s (``driven_settings``).
+1.5e-6 s), so trees with a free joint declare 1e-6 s (``free_base_settings``).
 PyBullet's own ``jointDamping`` cannot replace the explicit damping: it has no effect on
 multibody joints (measured: q̇ unchanged after a step with jointDamping = 100). PyBullet's
 defaults that would change the physics are removed and reported: link damping 0 (default
@@ -38,11 +38,15 @@ kinematics, K q = Σ J(q)ᵀ [F; τ] over the applied wrenches.
 from __future__ import annotations
 
 from dataclasses import replace
-from importlib import metadata
 
 import numpy as np
 
-from interchange.backends.base import NO_NUMERICAL_DAMPING, NumericalSettings, quiet_stderr
+from interchange.backends.base import (
+    NO_NUMERICAL_DAMPING,
+    EngineBackend,
+    NumericalSettings,
+    quiet_stderr,
+)
 from interchange.backends.plant import Wrench, momentum_of_bodies
 from interchange.errors import EngineLimitError, ModelError, SimulationError
 from interchange.multibody.tree import FIXED, FREE, WORLD, MultibodyTree
@@ -57,12 +61,13 @@ from interchange.spatial import (
 with quiet_stderr():  # PyBullet prints its build time on stderr when imported
     import pybullet as pb
 
-__all__ = ["BACKEND", "PybulletBackend", "PybulletEngine", "MAX_JOINT_VELOCITY_RAD_S"]
+__all__ = ["BACKEND", "PybulletEngine", "MAX_JOINT_VELOCITY_RAD_S"]
 
 MAX_JOINT_VELOCITY_RAD_S = 1e4
-#: Declared step for a tree with a free base: 2e-6 s is unstable for the driven club, 1.5e-6 s
-#: stable (measured); half the unstable step.
-DRIVEN_TIME_STEP_S = 1e-6
+#: Declared step for a tree with a free base, measured on the lumped club's: 2e-6 s is unstable
+#: with its free grip, 1.5e-6 s stable; half the unstable step. A new tree (the golfer's) needs
+#: its own measurement.
+FREE_BASE_TIME_STEP_S = 1e-6
 #: PyBullet's command arrays hold 128 degrees of freedom including a base's 6: beyond that,
 #: torques on the last joints are silently dropped (measured at N = 40: 123 joints + 6).
 MAX_DOFS = 128
@@ -95,7 +100,7 @@ class PybulletEngine:
         dofs = tree.coordinate_count + 6
         if dofs > MAX_DOFS:
             raise EngineLimitError(f"PyBullet handles at most {MAX_DOFS} degrees of freedom; "
-                                   f"this tree needs {dofs} (a lumped club: N ≤ 39 segments)")
+                                   f"this tree needs {dofs}")
         free = tree.free_joint
         if free is not None and any(j.parent == WORLD and j.kind != FREE for j in tree.joints):
             raise EngineLimitError("PyBullet builds a tree as one multibody: a free body and "
@@ -275,7 +280,8 @@ class PybulletEngine:
         """Static equilibrium with a fixed base: iterate K q = Σ J(q)ᵀ [F; τ] with PyBullet's
         own Jacobians at the wrenches' points until q stops changing."""
         if self._floating:
-            raise ModelError("a static equilibrium needs a clamped rig (a fixed base)")
+            raise ModelError("PyBullet's static solve needs a fixed base (this tree has a free "
+                             "body)")
         if not (self._stiffness > 0.0).all():
             raise EngineLimitError("PyBullet's static solve needs a spring on every coordinate")
         q = self._state()[0]
@@ -421,26 +427,16 @@ class PybulletEngine:
         return momentum_of_bodies(rows)
 
 
-class PybulletBackend:
-    name = "pybullet"
-    extra = "pybullet"
-    capabilities = frozenset({"static", "modal", "free_vibration", "driven", "energies",
-                              "momentum"})
-    default_settings = NumericalSettings(
-        integrator="semi-implicit Euler (stepSimulation, no sub-steps)", time_step_s=2e-6,
-        stiffness_treatment="explicit joint torques -k q each step (TORQUE_CONTROL)",
-        damping_treatment="explicit joint torques -c qdot (c = alpha k); link and joint "
-                          "damping 0; joint-velocity clamp raised to 1e4 rad/s",
-        numerical_damping=NO_NUMERICAL_DAMPING)
-    #: The step for a tree with a free base: a free grip makes the stiffest damped mode stiffer
-    #: (see the module docstring), and 2e-6 s is unstable there.
-    driven_settings = replace(default_settings, time_step_s=DRIVEN_TIME_STEP_S)
+_SETTINGS = NumericalSettings(
+    integrator="semi-implicit Euler (stepSimulation, no sub-steps)", time_step_s=2e-6,
+    stiffness_treatment="explicit joint torques -k q each step (TORQUE_CONTROL)",
+    damping_treatment="explicit joint torques -c qdot (c = alpha k); link and joint "
+                      "damping 0; joint-velocity clamp raised to 1e4 rad/s",
+    numerical_damping=NO_NUMERICAL_DAMPING)
 
-    def version(self) -> str:
-        return metadata.version("pybullet")
-
-    def build(self, tree: MultibodyTree, settings: NumericalSettings) -> PybulletEngine:
-        return PybulletEngine(tree, settings)
-
-
-BACKEND = PybulletBackend()
+BACKEND = EngineBackend(
+    name="pybullet", extra="pybullet", distribution="pybullet", engine=PybulletEngine,
+    default_settings=_SETTINGS,
+    # A free base makes the stiffest damped mode stiffer (module docstring): 2e-6 s is
+    # unstable there.
+    free_base_settings=replace(_SETTINGS, time_step_s=FREE_BASE_TIME_STEP_S))

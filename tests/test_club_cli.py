@@ -73,7 +73,7 @@ def test_backends_lists_each_with_status(capsys):
         assert r["installed"] == (r["reason"] is None) == (r["version"] is not None)
     pybullet = next(r for r in rows if r["name"] == "pybullet")
     if pybullet["installed"]:  # a free base declares a smaller step (backends/pybullet_backend.py)
-        assert pybullet["driven_settings"]["time_step_s"] == 1e-6
+        assert pybullet["free_base_settings"]["time_step_s"] == 1e-6
         assert pybullet["settings"]["time_step_s"] == 2e-6
 
 

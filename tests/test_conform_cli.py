@@ -371,8 +371,12 @@ def test_outputs_that_name_a_directory_are_refused_before_the_run(tmp_path, caps
 
 def test_a_scenario_no_backend_can_run_fails(monkeypatch, capsys):
     require_module("mujoco")
+    import dataclasses
+    import importlib
+
     backend = base.get_backend("mujoco")
-    monkeypatch.setattr(type(backend), "capabilities", frozenset({"static"}))
+    monkeypatch.setattr(importlib.import_module("interchange.backends.mujoco_backend"), "BACKEND",
+                        dataclasses.replace(backend, capabilities=frozenset({"static"})))
     assert main(["conform", "--backends", "mujoco", "--scenarios", "modes",
                  "--format", "json"]) == 1
     out = json.loads(capsys.readouterr().out)

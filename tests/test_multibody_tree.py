@@ -82,6 +82,8 @@ def hand_built_tree() -> MultibodyTree:
 Q = np.array([0.3, 0.1, -0.2, 0.15, 0.25])  # shoulder, wrist x y z, elbow
 V = np.array([1.0, 0.5, -0.3, 0.8, -0.7])
 INPUT_NM = 0.5
+LOAD_FORCE_N = np.array([3.0, -2.0, 5.0])
+LOAD_TORQUE_NM = np.array([0.1, 0.2, -0.1])
 
 
 def _joint_rotation(joint: Joint, q: np.ndarray) -> np.ndarray:
@@ -140,6 +142,7 @@ def engine_answers(name: str) -> dict[str, np.ndarray]:
            "poses": [plant.body_pose(b.name).as_matrix() for b in tree.bodies],
            "tool_tip": plant.frame_pose("tool_tip").as_matrix()}
     plant.set_inputs({"shoulder": INPUT_NM})
+    plant.set_load("tool_tip", LOAD_FORCE_N, LOAD_TORQUE_NM)  # a load off the body's origin
     plant.advance_to(STEP_S)
     out["time_s"] = plant.time_s
     out["dv"] = plant.velocities() - V
@@ -160,6 +163,12 @@ def test_the_tree_refuses_what_it_cannot_mean():
         Joint("j", FREE, "a", "b")
     with pytest.raises(ModelError, match="one input"):
         Joint("j", GIMBAL_XYZ, WORLD, "b", inputs=("a",))
+    with pytest.raises(ModelError, match="a Frame, not a Body"):
+        Inertial(0.0, np.zeros(3), np.zeros((3, 3)))
+    with pytest.raises(ModelError, match="coordinate names must be unique"):
+        MultibodyTree((Body("a", tree.bodies[1].inertial), Body("b", tree.bodies[1].inertial)),
+                      (Joint("wrist", GIMBAL_XYZ, WORLD, "a"),
+                       Joint("wrist_x", REVOLUTE, "a", "b", axis=np.array([1.0, 0.0, 0.0]))))
     assert [c.name for c in tree.coordinates()] == ["shoulder", "wrist_x", "wrist_y", "wrist_z",
                                                     "elbow"]
     assert tree.inputs() == {"shoulder": 0}
@@ -173,14 +182,16 @@ KINEMATICS_ATOL = {"pybullet": 3e-7}
 #: form and agree to round-off (measured 3.6e-17, 3.6e-17, 1.8e-17: the bound is round-off of a
 #: sum of ~10 terms); PyBullet measures it by forward dynamics over one step (4.4e-14).
 BIAS_TOLERANCE = {"drake": 1e-15, "dart": 1e-15, "opensim": 1e-15, "pybullet": 2e-13}
-#: Relative difference of the velocity change over one 1e-5 s step from MuJoCo's. Drake and DART
-#: take the same first-order implicit step as MuJoCo (measured 6.7e-14, 5.7e-15); PyBullet's
-#: springs are explicit and OpenSim integrates to 1e-7, so they differ by the schemes' own
-#: truncation error, dt²·ȧ and ½ dt²·ȧ (measured 1.9e-4 and 9.3e-5; their ratio is checked).
+#: Relative difference of the velocity change over one 1e-5 s step (with an input and a load off
+#: a body's origin) from MuJoCo's. Drake and DART take the same first-order implicit step as
+#: MuJoCo (measured 2.8e-14, 5.7e-15); PyBullet's springs are explicit and OpenSim integrates to
+#: 1e-7, so they differ by the schemes' own truncation error, dt²·ȧ and ½ dt²·ȧ (measured
+#: 1.9e-4 and 9.3e-5; their ratio is checked).
 STEP_TOLERANCE = {"drake": 1e-12, "dart": 1e-12, "pybullet": 6e-4, "opensim": 3e-4}
-#: The same for the tool-tip frame's twist after the step (measured 2.0e-15, 3.8e-16, 1.6e-6,
-#: 9.6e-7).
+#: The same for the tool-tip frame's twist after the step (measured 1.0e-15, 5.1e-16, 1.6e-6,
+#: 9.8e-7) and for the free body's (2.6e-13, 9.7e-15, 1.0e-4, 4.9e-5).
 TWIST_TOLERANCE = {"drake": 1e-13, "dart": 1e-13, "pybullet": 5e-6, "opensim": 3e-6}
+BASE_TOLERANCE = {"drake": 1e-12, "dart": 1e-12, "pybullet": 3e-4, "opensim": 1.5e-4}
 
 
 @pytest.mark.parametrize("name", ENGINES)
@@ -219,12 +230,14 @@ def test_every_engine_takes_the_same_step(name):
     assert np.abs(got["dv"] - reference["dv"]).max() <= STEP_TOLERANCE[name] * scale
     twist = reference["twists"][0]
     assert np.abs(got["twists"][0] - twist).max() <= TWIST_TOLERANCE[name] * np.abs(twist).max()
+    base = reference["base_velocity"]  # the free body, set in motion by the step
+    assert np.abs(got["base_velocity"] - base).max() <= BASE_TOLERANCE[name] * np.abs(base).max()
 
 
 @pytest.mark.parametrize("name", ENGINES)
 def test_every_engine_moves_the_coordinates_by_its_schemes_rule(name):
     """q advances by dt·v(t+dt) in the fixed-step engines (semi-implicit and implicit Euler:
-    measured 7e-11 of dt·Δv, round-off of q + Δq) and by dt·(v + Δv/2) to second order in an
+    measured 3.4e-11 of dt·Δv, round-off of q + Δq) and by dt·(v + Δv/2) to second order in an
     accurate integrator (OpenSim: 2.4e-3 of dt·Δv, the third-order term)."""
     got = engine_answers(name)
     theta, tolerance = (0.5, 1e-2) if name == "opensim" else (1.0, 1e-9)
@@ -234,7 +247,7 @@ def test_every_engine_moves_the_coordinates_by_its_schemes_rule(name):
 
 def test_the_engines_step_differences_are_their_schemes_truncation_errors():
     """Explicit springs (PyBullet) and an accurate integrator (OpenSim) differ from the implicit
-    step by dt²·ȧ and ½ dt²·ȧ: the first difference is twice the second (measured to 4.3 %)."""
+    step by dt²·ȧ and ½ dt²·ȧ: the first difference is twice the second (measured to 4.2 %)."""
     reference = engine_answers("mujoco")["dv"]
     explicit = engine_answers("pybullet")["dv"] - reference
     accurate = engine_answers("opensim")["dv"] - reference
@@ -266,3 +279,36 @@ def test_an_input_torque_on_a_pendulum_gives_u_over_its_axial_inertia(name):
     assert plant.velocities()[0] == pytest.approx(STEP_S * 0.2 / axial, rel=1e-9)
     assert plant.mass_matrix()[0, 0] == pytest.approx(axial, rel=1e-9)
     plant.close()
+
+
+def test_a_part_grafted_onto_a_body_is_built_as_one_tree():
+    """The club held in a hand: the club's part (its grip welded to the part's world) hung
+    from a body of another tree. The engine's mass matrix is the tree's (the forward-kinematics
+    oracle), and a free joint cannot be grafted."""
+    require_module("mujoco")
+    from interchange import wire
+    from interchange.club.model import build_club_model
+    from interchange.club.tree import club_part
+    from interchange.wire.formats import FORMATS
+    from tests.conftest import example_json
+
+    doc = wire.from_json(example_json(next(iter(FORMATS))))
+    model = build_club_model(doc, segments=4, root_m=doc.grip.length_m)
+    host = MultibodyTree(hand_built_tree().bodies[:3], hand_built_tree().joints[:3],
+                         gravity_in_world_m_s2=np.array([0.0, 0.0, -9.81]), name="arm")
+    held = host.graft(club_part(model, FIXED), "hand", _pose([0, 1, 0], 1.2, [0.0, 0.0, 0.08]))
+    assert held.total_mass_kg == pytest.approx(host.total_mass_kg + model.total_mass_kg)
+    assert held.frame("face_centre").body == "head" and held.frame("butt").body == "grip"
+    assert held.joints[3].parent == "hand" and held.coordinate_count == 4 + 3 * 5
+    with pytest.raises(ModelError, match="free joint cannot be grafted"):
+        host.graft(club_part(model, FREE), "hand")
+    backend = base.get_backend("mujoco")
+    plant = TreePlant(backend.build(held, backend.default_settings))
+    plant.reset()
+    q = np.linspace(-0.2, 0.3, held.coordinate_count)
+    plant.set_state(q, np.zeros_like(q))
+    expected = oracle_mass_matrix(held, q)
+    assert np.abs(plant.mass_matrix() - expected).max() <= 1e-8 * np.abs(expected).max()
+    for body, pose in zip(held.bodies, forward_kinematics(held, q), strict=True):
+        np.testing.assert_allclose(plant.body_pose(body.name).as_matrix(), pose.as_matrix(),
+                                   rtol=0, atol=1e-12)

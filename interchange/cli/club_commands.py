@@ -173,9 +173,9 @@ def cmd_backends(args: argparse.Namespace) -> int:
     for row in rows:
         if row["installed"]:
             settings = row["settings"]
-            driven = row["driven_settings"]
-            note = (f" (driven rig {driven['time_step_s']:g} s)"
-                    if driven and driven != settings else "")
+            free_base = row["free_base_settings"]
+            note = (f" (with a free base {free_base['time_step_s']:g} s)"
+                    if free_base and free_base != settings else "")
             print(f"{row['name']:<9} yes  {row['version']:<10} "
                   f"{', '.join(row['capabilities'])}; {settings['integrator']} at "
                   f"{settings['time_step_s']:g} s{note}")

@@ -12,7 +12,9 @@ says otherwise, so that the rigs' answers are those of the oracles.
   ``grip_m``) is a free body, driven by a force at the butt point and a torque, both fixed in
   world axes (``Plant.set_grip_load``). The swing issue drives it with the player's torques.
 
-Every rig states ``root_m``, the length of the rigid root body the club model must have.
+Every rig states ``root_m``, the length of the rigid root body the club model must have, and
+``root_joint``, how it holds that root in the club's multibody tree
+(:func:`interchange.club.tree.club_part`).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from interchange.errors import ModelError
+from interchange.multibody.tree import FREE
 
 __all__ = ["CantileverRig", "FreeVibrationRig", "DrivenRig", "Rig", "FREQUENCY_CLAMP_M"]
 
@@ -39,6 +42,11 @@ class _Clamped:
     @property
     def clamped(self) -> bool:
         return True
+
+    @property
+    def root_joint(self) -> str | None:
+        """The clamp holds the root: it is part of the world, not a body."""
+        return None
 
 
 @dataclass(frozen=True)
@@ -76,6 +84,11 @@ class DrivenRig:
     @property
     def clamped(self) -> bool:
         return False
+
+    @property
+    def root_joint(self) -> str | None:
+        """The grip is a free body."""
+        return FREE
 
 
 Rig = CantileverRig | FreeVibrationRig | DrivenRig

@@ -8,7 +8,8 @@ produce another, and the export issue writes MJCF, URDF, SDF and osim from the s
 Conventions (docs/multibody.md):
 
 * **Bodies.** A body's frame is where its parent joint puts it; its :class:`Inertial` gives the
-  mass, the CoM in body coordinates and the inertia tensor about the CoM in body axes (SI).
+  mass (> 0: a massless attachment point is a frame), the CoM in body coordinates and the
+  inertia tensor about the CoM in body axes (SI).
 * **Joints.** ``origin_in_parent`` is the joint frame J in the parent's frame (the world frame
   for ``parent == WORLD``); with all the joint's coordinates zero the child's frame *is* J.
 
@@ -30,7 +31,7 @@ Conventions (docs/multibody.md):
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -63,17 +64,14 @@ class Inertial:
     inertia_about_com_kg_m2: np.ndarray
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.mass_kg) and self.mass_kg >= 0.0):
-            raise ModelError(f"a body's mass must be finite and ≥ 0 (got {self.mass_kg})")
+        if not (np.isfinite(self.mass_kg) and self.mass_kg > 0.0):
+            raise ModelError(f"a body's mass must be finite and > 0 (got {self.mass_kg}): a "
+                             "massless attachment point is a Frame, not a Body")
         object.__setattr__(self, "com_in_body_m", _vector(self.com_in_body_m, (3,), "a CoM"))
         inertia = _vector(self.inertia_about_com_kg_m2, (3, 3), "an inertia tensor")
         if np.abs(inertia - inertia.T).max() > 1e-9 * np.abs(inertia).max():  # beyond round-off
             raise ModelError("an inertia tensor must be symmetric")
         object.__setattr__(self, "inertia_about_com_kg_m2", inertia)
-
-    @staticmethod
-    def massless() -> Inertial:
-        return Inertial(0.0, np.zeros(3), np.zeros((3, 3)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -212,9 +210,12 @@ class MultibodyTree:
         for frame in self.frames:
             if frame.body != WORLD and frame.body not in seen:
                 raise ModelError(f"frame {frame.name!r}: unknown body {frame.body!r}")
-        inputs = [c.input for c in self.coordinates() if c.input is not None]
-        if len(set(inputs)) != len(inputs):
-            raise ModelError("input names must be unique")
+        coordinates = self.coordinates()
+        for what, values in (("coordinate", [c.name for c in coordinates]),
+                             ("input", [c.input for c in coordinates if c.input is not None])):
+            repeated = sorted({v for v in values if values.count(v) > 1})
+            if repeated:
+                raise ModelError(f"{what} names must be unique ({', '.join(repeated)} repeated)")
         object.__setattr__(self, "_index", seen)
 
     # ---------------------------------------------------------------- lookup
@@ -279,3 +280,27 @@ class MultibodyTree:
     @property
     def total_mass_kg(self) -> float:
         return float(sum(b.inertial.mass_kg for b in self.bodies))
+
+    # ---------------------------------------------------------------- composition
+    def graft(self, part: MultibodyTree, parent: str,
+              origin_in_parent: RigidTransform | None = None) -> MultibodyTree:
+        """This tree with ``part`` hung from body ``parent``: every joint and frame of ``part``
+        that hangs from the world hangs from ``parent`` instead, at ``origin_in_parent`` ∘ its
+        own origin (how a producer's part — the club held in the golfer's hands — joins
+        another's). Names must not clash; a free joint cannot be grafted (replace it by the
+        joint that holds the part); the host's gravity and name are kept."""
+        self.body_index(parent)  # an unknown parent is refused
+        mount = origin_in_parent or RigidTransform.identity()
+        joints = []
+        for joint in part.joints:
+            if joint.kind == FREE:
+                raise ModelError(f"joint {joint.name!r} is free: a free joint cannot be grafted "
+                                 "onto a body (hang the part by the joint that holds it)")
+            if joint.parent == WORLD:
+                joint = replace(joint, parent=parent,
+                                origin_in_parent=mount @ joint.origin_in_parent)
+            joints.append(joint)
+        frames = [replace(f, body=parent, pose_in_body=mount @ f.pose_in_body)
+                  if f.body == WORLD else f for f in part.frames]
+        return MultibodyTree(self.bodies + part.bodies, self.joints + tuple(joints),
+                             self.frames + tuple(frames), self.gravity_in_world_m_s2, self.name)

@@ -63,6 +63,8 @@ class WireFormat:
 
 
 FORMATS: dict[str, WireFormat] = {}
+#: The registered wire versions, in registration order (kept by :func:`register`).
+SUPPORTED_VERSIONS: list[str] = []
 
 
 def register(fmt: WireFormat) -> WireFormat:
@@ -72,6 +74,7 @@ def register(fmt: WireFormat) -> WireFormat:
     if clashes or fmt.wire_version in SCHEMA_FILES:
         raise ValueError(f"wire format {fmt.wire_version} ({fmt.short_name}) is registered twice")
     FORMATS[fmt.wire_version] = fmt
+    SUPPORTED_VERSIONS.append(fmt.wire_version)
     SCHEMA_FILES[fmt.wire_version] = fmt.schema_file
     return fmt
 
@@ -101,7 +104,6 @@ def format_of_model(model: Any) -> WireFormat:
     raise TypeError(f"{type(model).__name__} is not the model of a registered wire format")
 
 
-SUPPORTED_VERSIONS: list[str] = list(FORMATS)
 
 
 def resolve_format(name: str) -> WireFormat | None:
@@ -109,7 +111,8 @@ def resolve_format(name: str) -> WireFormat | None:
     if name in FORMATS:
         return FORMATS[name]
     for f in FORMATS.values():
-        if name in (f.short_name, f"{f.short_name}/v1", f.schema_file):
+        version = f.wire_version.rsplit("/", 1)[-1]
+        if name in (f.short_name, f"{f.short_name}/{version}", f.schema_file):
             return f
     return None
 

@@ -299,6 +299,16 @@ def test_a_part_grafted_onto_a_body_is_built_as_one_tree():
     held = host.graft(club_part(model, FIXED), "hand", _pose([0, 1, 0], 1.2, [0.0, 0.0, 0.08]))
     assert held.total_mass_kg == pytest.approx(host.total_mass_kg + model.total_mass_kg)
     assert held.frame("face_centre").body == "head" and held.frame("butt").body == "grip"
+    # the middle of the 267 mm grip lies on the grip body (root 267 mm) here, on the first
+    # segment when the clamp (127 mm) holds the root
+    np.testing.assert_allclose(held.frame("grip_point").pose_in_body.translation,
+                               [0.0, 0.0, 0.5 * doc.grip.length_m], rtol=0, atol=1e-15)
+    from interchange.club.rigs import CantileverRig
+    from interchange.club.tree import club_tree
+    clamped = club_tree(build_club_model(doc, segments=4, root_m=0.127), CantileverRig(0.127))
+    frame = clamped.frame("grip_point")
+    assert frame.body == "segment_1"
+    assert frame.pose_in_body.translation[2] == pytest.approx(0.5 * doc.grip.length_m - 0.127)
     assert held.joints[3].parent == "hand" and held.coordinate_count == 4 + 3 * 5
     with pytest.raises(ModelError, match="free joint cannot be grafted"):
         host.graft(club_part(model, FREE), "hand")

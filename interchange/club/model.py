@@ -99,6 +99,8 @@ class ClubModel:
     head_rotation_in_tip: np.ndarray
     #: The face centre, from the shaft tip point, butt-frame (= undeformed tip-frame) axes.
     face_centre_from_tip_in_butt_m: np.ndarray
+    #: The grip's length from the butt (its mass is in the root and segments over that span).
+    grip_length_m: float
 
     @property
     def segment_count(self) -> int:
@@ -166,7 +168,8 @@ def build_club_model(doc: FittingDocument, segments: int = DEFAULT_SEGMENTS,
                      root=root_part, segments=parts, joints=tuple(joints),
                      head=head_tip_body(doc), damping_alpha_s=damping_alpha_s,
                      head_rotation_in_tip=_head_rotation(doc),
-                     face_centre_from_tip_in_butt_m=_face_centre(doc))
+                     face_centre_from_tip_in_butt_m=_face_centre(doc),
+                     grip_length_m=doc.grip.length_m)
 
 
 def _face_centre(doc: FittingDocument) -> np.ndarray:

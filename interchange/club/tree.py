@@ -11,7 +11,8 @@ Bodies, in order: the ``grip`` (when the root is a body), then ``segment_1`` …
 the ``head``, each hung by a ``gimbal_xyz`` joint ``node_i`` at its root node (the club model's
 three-axis spring joint i, stiffness and damping per axis). Every body's frame is at its root
 node with the butt frame's axes (the head's is the tip frame). Frames: ``butt`` (the butt
-point, where a driven grip is loaded), ``tip`` (the shaft tip point), ``head_cg`` and
+point, where a driven grip is loaded), ``grip_point`` (the middle of the grip, where the hands
+centre, on whichever body holds that station), ``tip`` (the shaft tip point), ``head_cg`` and
 ``face_centre`` (both with the head frame H's axes). Gravity is off, as on every rig
 (docs/club-model.md); a host tree's gravity applies to a grafted club.
 """
@@ -56,6 +57,18 @@ def _offset(z_m: float) -> RigidTransform:
     return RigidTransform(np.eye(3), np.array([0.0, 0.0, float(z_m)]))
 
 
+def _station_frame(name: str, model: ClubModel, s_m: float, root_joint: str | None) -> Frame:
+    """A frame on the undeformed shaft axis at ``s_m`` from the butt (butt-frame axes), on the
+    body that holds that station: the root (the grip body, or the world when clamped) up to
+    ``root_m``, else the segment whose span contains it."""
+    if s_m <= model.root_m:
+        return Frame(name, WORLD if root_joint is None else GRIP, _offset(s_m))
+    for i, segment in enumerate(model.segments):
+        if s_m <= segment.end_m or i == len(model.segments) - 1:
+            return Frame(name, segment_name(i), _offset(s_m - segment.start_m))
+    raise AssertionError("unreachable: a club has at least one segment")
+
+
 def club_part(model: ClubModel, root_joint: str | None) -> MultibodyTree:
     """The club of ``model`` with its rigid root held by ``root_joint``: None (the root is the
     world, a clamp), ``"free"`` (a free ``grip`` body) or ``"fixed"`` (a ``grip`` welded to the
@@ -90,6 +103,7 @@ def club_part(model: ClubModel, root_joint: str | None) -> MultibodyTree:
         parent, previous_s = name, joint.s_m
     head_axes = model.head_rotation_in_tip
     frames = (Frame("butt", WORLD if root_joint is None else GRIP),
+              _station_frame("grip_point", model, 0.5 * model.grip_length_m, root_joint),
               Frame("tip", HEAD),
               Frame("head_cg", HEAD, RigidTransform(head_axes, model.head.cg_from_tip_in_butt_m)),
               Frame("face_centre", HEAD, RigidTransform(head_axes,

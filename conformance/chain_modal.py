@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from interchange.conformance.oracles import ModalAnswer
 from interchange.errors import ModelError
+from interchange.oracles.club_answers import ModalAnswer
 
 __all__ = ["chain_modes"]
 

@@ -18,8 +18,8 @@ from interchange.backends.base import available_backends, get_backend
 from interchange.club.model import build_club_model
 from interchange.club.plant import build_plant
 from interchange.club.rigs import FREQUENCY_CLAMP_M, CantileverRig
-from interchange.conformance.oracles import fe_modal, fe_static
 from interchange.conformance.procedures import modal_response, static_response
+from interchange.oracles.club_answers import fe_modal, fe_static
 
 __all__ = ["convergence_rows", "main"]
 

@@ -20,9 +20,9 @@ from scipy.optimize import least_squares
 
 from interchange.club.plant import ClubPlant as Plant
 from interchange.conformance.chain_modal import chain_modes
-from interchange.conformance.oracles import ModalAnswer
 from interchange.conformance.trajectory import Recording, record
 from interchange.errors import AnalysisError
+from interchange.oracles.club_answers import ModalAnswer
 from interchange.spatial import ShaftDeflection, rotation_vector
 
 __all__ = ["StaticResponse", "static_response", "modal_response", "release", "drive",

@@ -25,7 +25,6 @@ from interchange.club.model import DEFAULT_DAMPING_ALPHA_S, ClubModel, build_clu
 from interchange.club.plant import ClubPlant as Plant
 from interchange.club.plant import build_plant, declared_club_settings, head_pose_from_tip
 from interchange.club.rigs import CantileverRig, DrivenRig, FreeVibrationRig, Rig
-from interchange.conformance import oracles
 from interchange.conformance.budgets import Budgets
 from interchange.conformance.defects import Defect
 from interchange.conformance.procedures import (
@@ -40,6 +39,8 @@ from interchange.conformance.quantities import QUANTITIES, error_and_scale, magn
 from interchange.conformance.scenario import Scenario
 from interchange.conformance.trajectory import Recording, resample
 from interchange.errors import InterchangeError
+from interchange.oracles import club_answers as oracles
+from interchange.oracles.momentum import held_torque_ramp_momentum
 from interchange.spatial import RigidTransform
 
 __all__ = ["RunOutput", "Verdict", "Unavailable", "SuiteRun", "run_one", "run_suite",
@@ -288,12 +289,10 @@ def _oracle_values(scenario: Scenario) -> tuple[str, dict[str, Any]] | None:
                   "ring_torsion_damping": DEFAULT_DAMPING_ALPHA_S * np.pi * a.torsion_hz[0]}
         return "oracle:fe_modal", values
     if scenario.oracle == "momentum":
-        times = scenario.sample_times_s()
-        k = np.rint(times / scenario.sample_interval_s)
-        impulse = (scenario.sample_interval_s ** 2 * k * (k - 1) / 2.0)[:, None] \
-            * scenario.grip_torque_rate_nm_s[None, :]
-        return "oracle:momentum", {"linear_momentum": np.zeros((len(times), 3)),
-                                   "angular_momentum": impulse}
+        linear, angular = held_torque_ramp_momentum(scenario.sample_times_s(),
+                                                    scenario.sample_interval_s,
+                                                    scenario.grip_torque_rate_nm_s)
+        return "oracle:momentum", {"linear_momentum": linear, "angular_momentum": angular}
     return None
 
 

@@ -35,7 +35,6 @@ from interchange.club.model import DEFAULT_DAMPING_ALPHA_S, build_club_model
 from interchange.club.plant import build_plant, declared_club_settings, head_twist_at_face_centre
 from interchange.club.rigs import CantileverRig, DrivenRig, FreeVibrationRig
 from interchange.club.shaft_profile import ShaftProfile
-from interchange.conformance import oracles
 from interchange.conformance.procedures import (
     drive,
     fit_damped_mode,
@@ -45,6 +44,7 @@ from interchange.conformance.procedures import (
     zero_crossing_frequency_hz,
 )
 from interchange.errors import ModelError
+from interchange.oracles import club_answers as oracles
 from interchange.spatial import rotation_vector
 from tests.conftest import crafted_club, example_json, require_module
 

@@ -21,9 +21,9 @@ from interchange import wire
 from interchange.club.head_body import head_tip_body
 from interchange.club.model import build_club_model
 from interchange.club.shaft_profile import ShaftProfile
-from interchange.conformance import oracles
-from interchange.conformance.oracles import FE_ELEMENTS
+from interchange.oracles import club_answers as oracles
 from interchange.oracles.beam_fe import TipBody, static_tip_load
+from interchange.oracles.club_answers import FE_ELEMENTS
 from interchange.oracles.club_beam import club_beam_model
 from tests.conftest import crafted_club, example_json
 
@@ -148,3 +148,15 @@ def test_tip_mass_matrix_is_the_parallel_axis_theorem_by_hand():
     # θ̇ × c = (−0.01, 0.03, 0), so T = ½ (I_zz + m (c_x² + c_y²)).
     v = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
     assert 0.5 * v @ matrix @ v == pytest.approx(0.5 * (4.5e-4 + 0.2 * 0.001), rel=1e-14)
+
+
+def test_the_momentum_oracle_is_the_held_torque_ramps_impulse():
+    """Ṫ = (0, 0, 2) N·m/s held over 1 ms samples: the torque over [t_j, t_j+1) is Ṫ t_j, so
+    H(3 ms) = Ṫ (0 + 1 + 2) ms² = 2 × 3e-6 = 6e-6 N·m·s about z; nothing else moves."""
+    from interchange.oracles.momentum import held_torque_ramp_momentum
+
+    linear, angular = held_torque_ramp_momentum(np.array([0.0, 1e-3, 2e-3, 3e-3]), 1e-3,
+                                                np.array([0.0, 0.0, 2.0]))
+    assert not linear.any()
+    np.testing.assert_allclose(angular[:, 2], [0.0, 0.0, 2e-6, 6e-6], rtol=1e-12, atol=1e-21)
+    assert not angular[:, :2].any()

@@ -74,8 +74,8 @@ def _modal_json(answer, alpha: float | None) -> dict[str, Any]:
 
 
 def cmd_modal(args: argparse.Namespace) -> int:
-    from interchange.conformance.oracles import fe_modal
     from interchange.conformance.procedures import modal_response
+    from interchange.oracles.club_answers import fe_modal
 
     doc = _document(args.document)
     clamp = _clamp_m(args, doc)
@@ -118,8 +118,8 @@ def _static_json(displacement_m, rotation_rad, deflection=None) -> dict[str, Any
 
 
 def cmd_static(args: argparse.Namespace) -> int:
-    from interchange.conformance.oracles import fe_static
     from interchange.conformance.procedures import static_response
+    from interchange.oracles.club_answers import fe_static
 
     doc = _document(args.document)
     clamp = _clamp_m(args, doc)

@@ -48,7 +48,10 @@ from interchange.wire.models.player import Player
 __all__ = ["interpolate_rotation", "SwingOptions", "SwingRun", "SwingPlant", "build_swing_plant",
            "shaft_static_shape", "run_swing", "swing_settings", "SampleGridError",
            "SWING_MAX_STEP_S", "IMPACT_GATE_M", "FACE_HALF_SPAN_M", "BALL",
-           "FIXED_HORIZON"]
+           "FIXED_HORIZON", "SwingStart", "ControlHistory", "top_of_backswing_start"]
+
+#: u(t): the inputs' torques (N·m, by input name) at time t (s from the top of the backswing).
+ControlHistory = Callable[[float], dict[str, float]]
 
 #: The longest step a fixed-step engine swings at unless told otherwise: at the first-order
 #: engines' declared 1e-4 s their step error moves the default swing's face angle by 0.85° and
@@ -80,6 +83,16 @@ class SwingOptions:
             raise ModelError(f"impact must be {BALL!r} or {FIXED_HORIZON!r}")
 
 
+@dataclass(frozen=True)
+class SwingStart:
+    """The state a run starts from: at sample ``index`` of the swing's grid (t = index · Δ from
+    the top of the backswing), the tree's coordinates and rates."""
+
+    index: int
+    positions: np.ndarray
+    velocities: np.ndarray
+
+
 class SwingPlant:
     """The swing rig built in one engine, read in the swing's terms (world W)."""
 
@@ -102,7 +115,11 @@ class SwingPlant:
         tip_in_butt = butt.inverse() @ tip
         deflection = shaft_deflection(tip_in_butt.translation, tip_in_butt.rotation,
                                       self.model.length_m, self.model.handedness)
+        r = tip_in_butt.rotation
+        # The tip section's slope toward the face normal (x_B): the loft the lead bend adds.
+        lead_slope = math.atan2(float(r[0, 2]), float(r[2, 2]))
         return {"cg": head.translation, "rotation": head.rotation, "omega": omega,
+                "lead_slope": lead_slope,
                 "v_cg": v_cg, "face_centre": tp.frame_pose("face_centre").translation,
                 "v_face_centre": v_fc, "tip_rotation": tip.rotation,
                 "deflection": np.array([deflection.lead_lag_m, deflection.droop_m,
@@ -182,6 +199,13 @@ class SwingRun:
     #: The head frame's orientation and the face centre's velocity at impact (world W).
     rotation_at_impact: np.ndarray = field(default_factory=lambda: np.eye(3))
     v_face_centre_at_impact: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    #: The shaft tip's slope toward the face normal, in the butt frame (rad; + = lead): the
+    #: loft the shaft's lead bend adds to the head, over the samples and at impact.
+    lead_slope_rad: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    lead_slope_at_impact_rad: float = 0.0
+    #: The head's angular velocity and its CG's velocity at impact (world W).
+    omega_at_impact: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    v_cg_at_impact: np.ndarray = field(default_factory=lambda: np.zeros(3))
     #: The shaft's stiffness-proportional damping c = α k (SWING_NOTES: lead/lag moves with it).
     shaft_damping_alpha_s: float = 0.0
 
@@ -220,12 +244,21 @@ def _hermite_root(t0: float, t1: float, g0: float, g1: float, d0: float, d1: flo
 def run_swing(backend: Backend, player: Player, model: ClubModel, loft_rad: float,
               options: SwingOptions | None = None,
               settings: NumericalSettings | None = None,
-              tree_edit: Callable[[MultibodyTree], MultibodyTree] | None = None) -> SwingRun:
-    """Swing ``model`` with ``player`` in ``backend`` (module docstring)."""
+              tree_edit: Callable[[MultibodyTree], MultibodyTree] | None = None,
+              start: SwingStart | Callable[[SwingPlant], SwingStart] | None = None,
+              controls: ControlHistory | None = None) -> SwingRun:
+    """Swing ``model`` with ``player`` in ``backend`` (module docstring). ``start`` is the state
+    the run starts from (or a function of the built plant giving it; default: the top of the
+    backswing, :func:`top_of_backswing_start`) and ``controls`` the torques (default: the
+    player's u(t)); the counterfactuals change them."""
     options = options or SwingOptions()
     plant = build_swing_plant(backend, player, model, loft_rad, settings, tree_edit)
     try:
-        return _run(backend, plant, options)
+        if start is None:
+            start = top_of_backswing_start
+        if callable(start):
+            start = start(plant)
+        return _run(backend, plant, options, start, controls or player.controls.values)
     finally:
         plant.tree_plant.close()
 
@@ -245,18 +278,26 @@ def _check_grid(settings: NumericalSettings, options: SwingOptions) -> None:
                               f"number of the engine's steps ({settings.time_step_s:g} s)")
 
 
-def _run(backend: Backend, plant: SwingPlant, options: SwingOptions) -> SwingRun:
-    tp, player = plant.tree_plant, plant.player
-    _check_grid(tp.settings, options)
-    top = player.top_of_backswing
+def top_of_backswing_start(plant: SwingPlant) -> SwingStart:
+    """The player's top of the backswing (golfer angles and rates) with the shaft at its static
+    shape under gravity, at rest (module docstring, step 1)."""
+    top = plant.player.top_of_backswing
     golfer_q, golfer_v = top.angles.as_array(), top.rates.as_array()
-    shaft_q = shaft_static_shape(plant, golfer_q)
     n = plant.tree.coordinate_count
     q0, v0 = np.zeros(n), np.zeros(n)
     q0[plant.golfer], v0[plant.golfer] = golfer_q, golfer_v
-    q0[plant.shaft] = shaft_q
+    q0[plant.shaft] = shaft_static_shape(plant, golfer_q)
+    return SwingStart(0, q0, v0)
+
+
+def _run(backend: Backend, plant: SwingPlant, options: SwingOptions, start: SwingStart,
+         controls: ControlHistory) -> SwingRun:
+    tp, player = plant.tree_plant, plant.player
+    _check_grid(tp.settings, options)
+    shaft_q = np.asarray(start.positions, float)[plant.shaft].copy()
     tp.reset()
-    tp.set_state(q0, v0)
+    tp.set_state(start.positions, start.velocities)
+    k0 = start.index
     ball = np.array(player.ball.centre_m, float)
     if player.handedness == "left":
         ball[0] = -ball[0]
@@ -273,10 +314,14 @@ def _run(backend: Backend, plant: SwingPlant, options: SwingOptions) -> SwingRun
     input_rows = np.array([index[name] for name in GOLFER_COORDINATES])
     damping = plant.tree.damping_nms_rad()
     dt = options.sample_s
-    steps = int(math.floor(options.horizon_s / dt + 1e-9))
+    steps = int(math.floor(options.horizon_s / dt + 1e-9)) - k0
+    if steps < 1:
+        raise ModelError(f"the run starts at {k0 * dt:g} s, at or past the horizon "
+                         f"({options.horizon_s:g} s)")
     rows: dict[str, list] = {k: [] for k in ("time_s", "positions", "velocities", "cg",
                                              "rotation", "omega", "v_cg", "face_centre",
                                              "v_face_centre", "deflection", "tip_rotation",
+                                             "lead_slope",
                                              "kinetic", "gravitational", "elastic", "work",
                                              "dissipated")}
     work = dissipated = 0.0
@@ -299,7 +344,7 @@ def _run(backend: Backend, plant: SwingPlant, options: SwingOptions) -> SwingRun
         rows["positions"].append(q)
         rows["velocities"].append(v)
         for key in ("cg", "rotation", "omega", "v_cg", "face_centre", "v_face_centre",
-                    "deflection", "tip_rotation"):
+                    "deflection", "tip_rotation", "lead_slope"):
             rows[key].append(state[key])
         rows["kinetic"].append(energies["kinetic"])
         rows["gravitational"].append(energies["gravitational"])
@@ -307,16 +352,14 @@ def _run(backend: Backend, plant: SwingPlant, options: SwingOptions) -> SwingRun
         rows["work"].append(work)
         rows["dissipated"].append(dissipated)
 
-    controls = player.controls
-    u = np.array([controls.values(0.5 * dt)[name] for name in GOLFER_COORDINATES])
-    sample(0.0, u)
+    u = np.array([controls((k0 + 0.5) * dt)[name] for name in GOLFER_COORDINATES])
+    sample(k0 * dt, u)
     for k in range(steps):
-        t_mid = (k + 0.5) * dt
-        values = controls.values(t_mid)
+        values = controls((k0 + k + 0.5) * dt)
         tp.set_inputs(values)
         u_interval = np.array([values[name] for name in GOLFER_COORDINATES])
-        tp.advance_to((k + 1) * dt)
-        sample((k + 1) * dt, u_interval)
+        tp.advance_to((k + 1) * dt)  # the plant's clock starts at 0 at the run's start
+        sample((k0 + k + 1) * dt, u_interval)
         if options.impact == BALL:
             near = np.linalg.norm(rows["face_centre"][-1] - ball) < IMPACT_GATE_M
             if near:
@@ -336,7 +379,7 @@ def _run(backend: Backend, plant: SwingPlant, options: SwingOptions) -> SwingRun
         t_impact = _hermite_root(times[i], times[i + 1], -g0, -g1, -rate0, -rate1)
         w = (t_impact - times[i]) / (times[i + 1] - times[i])
     else:
-        t_impact = float(steps * dt)
+        t_impact = float((k0 + steps) * dt)
         i, w = len(times) - 2, 1.0
 
     def at_impact(key: str) -> np.ndarray:
@@ -366,6 +409,9 @@ def _run(backend: Backend, plant: SwingPlant, options: SwingOptions) -> SwingRun
                     delivery=delivery, deflection_at_impact=at_impact("deflection"),
                     shaft_start_rad=shaft_q, rotation_at_impact=rotation,
                     v_face_centre_at_impact=at_impact("v_face_centre"),
+                    omega_at_impact=at_impact("omega"), v_cg_at_impact=at_impact("v_cg"),
+                    lead_slope_rad=arrays["lead_slope"],
+                    lead_slope_at_impact_rad=float(at_impact("lead_slope")),
                     shaft_damping_alpha_s=plant.model.damping_alpha_s)
 
 

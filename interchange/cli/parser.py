@@ -9,6 +9,7 @@ from interchange.cli import (
     club_commands,
     commands,
     conform_commands,
+    counterfactual_commands,
     inertia_commands,
     swing_commands,
 )
@@ -33,6 +34,94 @@ def _add_club_options(p: argparse.ArgumentParser) -> None:
                         "clamped at the butt)")
     p.add_argument("--segments", type=int, default=DEFAULT_SEGMENTS, metavar="N",
                    help=f"shaft segments of the lumped model (default {DEFAULT_SEGMENTS})")
+
+
+def _add_swing_case(p: argparse.ArgumentParser, stride: bool = True) -> None:
+    """The options of a swing every counterfactual command starts from."""
+    p.add_argument("--player", metavar="P", help="player document (swing-sim/player/v1; "
+                                                 "default: the bundled default player)")
+    p.add_argument("--backend", default="mujoco", metavar="B",
+                   help="engine backend (default: mujoco; 'interchange backends' lists them)")
+    p.add_argument("--segments", type=int, default=SWING_SEGMENTS, metavar="N",
+                   help=f"flexible shaft segments (default: {SWING_SEGMENTS})")
+    p.add_argument("--sample-ms", type=float, default=0.2, metavar="MS",
+                   help="sample and control interval, ms (default: 0.2)")
+    if stride:
+        p.add_argument("--stride", type=int, default=5, metavar="K",
+                       help="evaluate every K-th sample, and the state at impact (default: 5, "
+                            "1 ms at the default 0.2 ms)")
+    p.add_argument("-o", "--output", metavar="FILE", help="write the result as JSON here")
+    _add_format(p)
+
+
+def _add_counterfactual_commands(sub) -> None:
+    from interchange.counterfactual.dcr import DEFAULT_ANGULAR_LENGTH_M, DEFAULT_EPSILON
+
+    p = sub.add_parser("counterfactual", help="the forward twist counterfactual: a candidate "
+                                              "club swung with the baseline's torques",
+                       description="Swing the baseline club, hold the player's torques u(t), "
+                                   "swap the club for the candidate and integrate from the "
+                                   "release to impact; report the change of the head's twist at "
+                                   "its CG and face centre, of every delivery quantity, of the "
+                                   "impact time and of the shaft's deflection "
+                                   "(docs/counterfactual.md).")
+    p.add_argument("--baseline", required=True, metavar="DOC0", help="baseline fitting document")
+    p.add_argument("--candidate", required=True, metavar="DOC1",
+                   help="candidate fitting document")
+    p.add_argument("--release", choices=("top", "uncock"), default="top",
+                   help="release event the candidate starts from (default: top, the top of the "
+                        "backswing; uncock: the start of the wrist's final uncocking)")
+    p.add_argument("--plot", metavar="FILE", help="draw both swings and their DCR series "
+                                                  "(.png or .html)")
+    _add_swing_case(p, stride=False)
+    p.set_defaults(handler=counterfactual_commands.cmd_counterfactual)
+
+    p = sub.add_parser("ztcf", help="the zero-torque counterfactual of a swing, in a declared "
+                                    "construction",
+                       description="The player's torques set to zero, the plant kept "
+                                   "(DEFINITIONS.md): pointwise a_d at one state, the stitched "
+                                   "trace of a_d over the downswing, the forward trajectory from "
+                                   "the top, or a trajectory branched from an achieved state. "
+                                   "Every output names its construction.")
+    p.add_argument("document", metavar="DOC")
+    p.add_argument("--construction", choices=("pointwise", "stitched", "forward", "branched"),
+                   default="stitched", help="which ZTCF (default: stitched)")
+    p.add_argument("--at-s", type=float, default=None, metavar="T",
+                   help="pointwise: the achieved state nearest T s from the top (default: the "
+                        "state at impact)")
+    p.add_argument("--branch-s", type=float, default=None, metavar="T",
+                   help="branched: branch from the achieved state nearest T s (default: the "
+                        "start of the wrist's final uncocking)")
+    p.add_argument("--plot", metavar="FILE", help="forward/branched: draw the ZTCF trajectory "
+                                                  "beside the achieved swing (.png or .html)")
+    _add_swing_case(p)
+    p.set_defaults(handler=counterfactual_commands.cmd_ztcf)
+
+    p = sub.add_parser("zvcf", help="the zero-velocity counterfactual acceleration along a swing",
+                       description="a_d(q(t), 0): the acceleration with the velocities set to "
+                                   "zero and the torques to zero, at the achieved positions.")
+    p.add_argument("document", metavar="DOC")
+    _add_swing_case(p)
+    p.set_defaults(handler=counterfactual_commands.cmd_zvcf)
+
+    p = sub.add_parser("dcr", help="the drift-control ratio along a swing",
+                       description="DCR = |W a_d| / (sup over U of |W B_a u| + epsilon) over the "
+                                   "downswing, with the player document's admissible set U and a "
+                                   "declared projection W (docs/counterfactual.md).")
+    p.add_argument("document", metavar="DOC")
+    p.add_argument("--projection", choices=("spatial", "linear", "angular"), default="spatial",
+                   help="W: the head CG's spatial acceleration (angular rows times a length), "
+                        "its linear or its angular part (default: spatial)")
+    p.add_argument("--angular-length-mm", type=float, default=DEFAULT_ANGULAR_LENGTH_M * 1e3,
+                   metavar="L", help="spatial W: the length the angular rows are scaled by "
+                                     f"(default: {DEFAULT_ANGULAR_LENGTH_M * 1e3:g})")
+    p.add_argument("--admissible", choices=("box", "ellipsoid"), default="box",
+                   help="U: the player document's torque box or its ellipsoid (default: box)")
+    p.add_argument("--epsilon", type=float, default=DEFAULT_EPSILON, metavar="E",
+                   help=f"epsilon in W's units (default: {DEFAULT_EPSILON:g})")
+    p.add_argument("--plot", metavar="FILE", help="draw the swing and the DCR (.png or .html)")
+    _add_swing_case(p)
+    p.set_defaults(handler=counterfactual_commands.cmd_dcr)
 
 
 def _conform_epilog() -> str:
@@ -178,6 +267,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="FILE", help="write the trajectory here")
     _add_format(p)
     p.set_defaults(handler=swing_commands.cmd_swing)
+
+    _add_counterfactual_commands(sub)
 
     p = sub.add_parser("backends", help="list the engine backends, installed or not")
     _add_format(p)

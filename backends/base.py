@@ -95,6 +95,7 @@ class Backend(Protocol):
 #: The rig procedures of the conformance harness a backend can run. Every backend that builds
 #: a tree runs them all; an engine that cannot (no momentum reading, say) declares fewer.
 TREE_CAPABILITIES = frozenset({"static", "modal", "free_vibration", "driven", "swing",
+                               "counterfactual",
                                "energies", "momentum"})
 
 

@@ -50,6 +50,10 @@ def _same_tree(tree: MultibodyTree) -> MultibodyTree:
     return tree
 
 
+def _same_candidate(_baseline: ClubModel, candidate: ClubModel) -> ClubModel:
+    return candidate
+
+
 @dataclass(frozen=True)
 class Defect:
     """One planted defect: how it breaks the model and/or the plant, and what must fail."""
@@ -64,6 +68,15 @@ class Defect:
     #: A defect in the swing rig's multibody tree (the golfer's part), applied before the
     #: backend builds it; the club rigs never see it.
     tree: Callable[[MultibodyTree], MultibodyTree] = _same_tree
+    #: A defect in the counterfactual's swap of the club: given the baseline's and the
+    #: candidate's club models, the one the backend is given for the candidate.
+    candidate: Callable[[ClubModel, ClubModel], ClubModel] = _same_candidate
+
+    def changes_swing(self) -> bool:
+        """Whether it changes what the swing rig builds (model, tree or candidate defects):
+        plant defects wrap the club rigs' plants only."""
+        return (self.model is not _same_model or self.tree is not _same_tree
+                or self.candidate is not _same_candidate)
 
     def applies_to(self, settings: NumericalSettings) -> bool:
         return not (self.fixed_step_only and settings.variable_step)
@@ -104,6 +117,18 @@ def _segment_inertia_about_node(model: ClubModel) -> ClubModel:
     segments = list(model.segments)
     segments[index] = replace(part, inertia_cg_in_butt_kg_m2=wrong)
     return replace(model, segments=tuple(segments))
+
+
+# ------------------------------------------------------------------------ candidate defects
+
+def _candidate_not_swapped(baseline: ClubModel, _candidate: ClubModel) -> ClubModel:
+    """The candidate's club never reaches the engine: the baseline's is swung again."""
+    return baseline
+
+
+def _candidate_shaft_not_swapped(baseline: ClubModel, candidate: ClubModel) -> ClubModel:
+    """Only the head is swapped: the shaft's springs are the baseline's."""
+    return replace(candidate, joints=baseline.joints)
 
 
 # ------------------------------------------------------------------------ plant defects
@@ -253,6 +278,15 @@ DEFECTS: dict[str, Defect] = {d.name: d for d in (
            (("swing", "droop_at_impact", "backend"),
             ("swing", "face_normal_at_impact", "backend")),
            tree=_tilted_wrist),
+    Defect("candidate_not_swapped", "counterfactual: the baseline's club swung again instead "
+           "of the candidate's (Δ = 0)",
+           (("counterfactual", "delta_clubhead_speed", "backend"),
+            ("counterfactual", "delta_impact_time", "backend")),
+           candidate=_candidate_not_swapped),
+    Defect("candidate_shaft_not_swapped", "counterfactual: the candidate's head with the "
+           "baseline's shaft springs (the stiffer tip lost)",
+           (("counterfactual", "delta_lead_slope_at_impact", "backend"),),
+           candidate=_candidate_shaft_not_swapped),
 )}
 
 

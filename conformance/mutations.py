@@ -64,6 +64,12 @@ def _involves(v: Verdict, backend: str) -> bool:
     return backend in (v.backend, v.reference)
 
 
+def _reaches(defect: Defect, scenario: Scenario) -> bool:
+    """Whether ``defect`` changes ``scenario``'s run: the swing rig's procedures build the tree
+    themselves, so a plant defect (a wrapper of the club rigs' plants) does not reach them."""
+    return scenario.procedure not in ("swing", "counterfactual") or defect.changes_swing()
+
+
 def run_mutation(defect: Defect, backend: str, partner: str, scenarios: list[Scenario],
                  budgets: Budgets, clean: dict[tuple[str, str], RunOutput | Verdict] | None = None
                  ) -> MutationResult:
@@ -78,7 +84,14 @@ def run_mutation(defect: Defect, backend: str, partner: str, scenarios: list[Sce
         if key not in clean:
             clean[key] = run_safely(scenario, partner)
         outputs = []
-        for run in (run_safely(scenario, backend, defect=defect), clean[key]):
+        if _reaches(defect, scenario):
+            planted = run_safely(scenario, backend, defect=defect)
+        else:  # the defect cannot reach this scenario's plant: its run is the clean one
+            own = (scenario.name, backend)
+            if own not in clean:
+                clean[own] = run_safely(scenario, backend)
+            planted = clean[own]
+        for run in (planted, clean[key]):
             if isinstance(run, Verdict):
                 failing.append(run)
             else:

@@ -80,6 +80,23 @@ QUANTITIES: dict[str, Quantity] = {q.name: q for q in (
     Quantity("lead_lag_at_impact", "scalar", "m", "lead (+) / lag (−) of the shaft at impact"),
     Quantity("droop_at_impact", "scalar", "m", "droop of the shaft at impact (toe-down −)"),
     Quantity("twist_at_impact", "scalar", "rad", "twist of the shaft at impact (closing +)"),
+    # The forward twist counterfactual: candidate − baseline at each one's impact.
+    Quantity("delta_clubhead_speed", "scalar", "m/s", "change of the clubhead speed at impact"),
+    Quantity("delta_impact_time", "scalar", "s", "change of the impact time"),
+    Quantity("delta_face_angle", "scalar", "rad", "change of the face angle at impact"),
+    Quantity("delta_dynamic_loft", "scalar", "rad", "change of the dynamic loft at impact"),
+    Quantity("delta_dynamic_lie", "scalar", "rad", "change of the dynamic lie at impact"),
+    Quantity("delta_velocity_face_centre_at_impact", "vector", "m/s",
+             "change of the face centre's velocity at impact (Δξ at the face, linear), world"),
+    Quantity("delta_omega_at_impact", "vector", "rad/s",
+             "change of the head's angular velocity at impact (Δξ, angular), world"),
+    Quantity("delta_velocity_cg_at_impact", "vector", "m/s",
+             "change of the head CG's velocity at impact (Δξ at the CG, linear), world"),
+    Quantity("delta_lead_lag_at_impact", "scalar", "m", "change of lead/lag at impact"),
+    Quantity("delta_droop_at_impact", "scalar", "m", "change of droop at impact"),
+    Quantity("delta_twist_at_impact", "scalar", "rad", "change of twist at impact"),
+    Quantity("delta_lead_slope_at_impact", "scalar", "rad",
+             "change of the shaft tip's lead slope at impact (the loft the lead bend adds)"),
 )}
 
 

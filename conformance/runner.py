@@ -12,6 +12,7 @@ overhead can be reported.
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -38,6 +39,8 @@ from interchange.conformance.procedures import (
 from interchange.conformance.quantities import QUANTITIES, error_and_scale, magnitude
 from interchange.conformance.scenario import Scenario
 from interchange.conformance.trajectory import Recording, resample
+from interchange.counterfactual.case import swing_case
+from interchange.counterfactual.forward import forward_counterfactual
 from interchange.errors import AnalysisError, InterchangeError
 from interchange.oracles import club_answers as oracles
 from interchange.oracles.momentum import held_torque_ramp_momentum
@@ -218,6 +221,8 @@ def run_one(scenario: Scenario, backend_name: str, segment_poses: bool = True,
     backend = get_backend(backend_name)
     if scenario.procedure == "swing":
         return _run_swing(scenario, backend, defect, start)
+    if scenario.procedure == "counterfactual":
+        return _run_counterfactual(scenario, backend, defect, start)
     rig = _rig(scenario)
     model = build_club_model(scenario.document, segments=scenario.segments, root_m=rig.root_m)
     built = defect.model(model) if defect is not None else model
@@ -298,6 +303,52 @@ def _run_swing(scenario: Scenario, backend, defect: Defect | None, start: float)
     values = {q: values[q] for q in scenario.quantities}
     trajectory = swing_trajectory_json(run, scenario.player.metadata.player_id,
                                        scenario.document_ref)
+    return RunOutput(scenario.name, backend.name, backend.version(), settings, values, None,
+                     RigidTransform.identity(), simulated, time.perf_counter() - start,
+                     defect.name if defect is not None else None, trajectory)
+
+
+def _run_counterfactual(scenario: Scenario, backend, defect: Defect | None,
+                        start: float) -> RunOutput:
+    """The forward twist counterfactual of the scenario's candidate against its document, with
+    the player's torques held (interchange/counterfactual/forward.py): the changes at impact.
+    A defect changes the club models (both), the tree, or the candidate's swap."""
+    doc, candidate_doc = scenario.document, scenario.candidate
+    base_model = swing_club_model(doc, scenario.segments)
+    cand_model = swing_club_model(candidate_doc, scenario.segments)
+    if defect is not None:
+        base_model, cand_model = defect.model(base_model), defect.model(cand_model)
+        cand_model = defect.candidate(base_model, cand_model)
+    tree_edit = defect.tree if defect is not None else None
+    settings = scenario_settings(scenario, declared_settings(
+        backend, swing_tree(scenario.player, base_model)))
+    options = SwingOptions(sample_s=scenario.sample_interval_s, impact=BALL)
+    began = time.perf_counter()
+    case = swing_case(doc, scenario.player, backend.name, scenario.segments, options, settings,
+                      scenario.document_ref, tree_edit=tree_edit, model=base_model)
+    result = forward_counterfactual(case, candidate_doc, scenario.release, cand_model)
+    simulated = time.perf_counter() - began
+    b, c = result.baseline, result.candidate
+    db, dc = b.delivery, c.delivery
+    values = {
+        "delta_clubhead_speed": dc.clubhead_speed_m_s - db.clubhead_speed_m_s,
+        "delta_impact_time": c.impact_time_s - b.impact_time_s,
+        "delta_face_angle": dc.face_angle_rad - db.face_angle_rad,
+        "delta_dynamic_loft": dc.dynamic_loft_rad - db.dynamic_loft_rad,
+        "delta_dynamic_lie": dc.dynamic_lie_rad - db.dynamic_lie_rad,
+        "delta_velocity_face_centre_at_impact": c.v_face_centre_at_impact
+        - b.v_face_centre_at_impact,
+        "delta_omega_at_impact": c.omega_at_impact - b.omega_at_impact,
+        "delta_velocity_cg_at_impact": c.v_cg_at_impact - b.v_cg_at_impact,
+        "delta_lead_lag_at_impact": float(c.deflection_at_impact[0] - b.deflection_at_impact[0]),
+        "delta_droop_at_impact": float(c.deflection_at_impact[1] - b.deflection_at_impact[1]),
+        "delta_twist_at_impact": float(c.deflection_at_impact[2] - b.deflection_at_impact[2]),
+        "delta_lead_slope_at_impact": c.lead_slope_at_impact_rad - b.lead_slope_at_impact_rad,
+    }
+    values = {q: values[q] for q in scenario.quantities}
+    trajectory = swing_trajectory_json(c, scenario.player.metadata.player_id,
+                                       f"{scenario.document_ref} (candidate: "
+                                       f"{json.dumps(scenario.candidate_changes, sort_keys=True)})")
     return RunOutput(scenario.name, backend.name, backend.version(), settings, values, None,
                      RigidTransform.identity(), simulated, time.perf_counter() - start,
                      defect.name if defect is not None else None, trajectory)

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from interchange import wire
+from interchange.club.candidates import with_head_mass, with_tip_stiffness
 from interchange.conformance.quantities import QUANTITIES
 from interchange.errors import DocumentError, InterchangeError, UsageError, Violation
 from interchange.wire.jsonio import read_toml_file
@@ -29,12 +30,20 @@ __all__ = ["Scenario", "load_scenario", "default_scenarios", "scenario_names",
 SCENARIO_VERSION = "interchange/conformance-scenario/v1"
 
 _RIG_OF = {"static": {"cantilever"}, "modal": {"cantilever"},
-           "free_vibration": {"free_vibration"}, "driven": {"driven"}, "swing": {"swing"}}
+           "free_vibration": {"free_vibration"}, "driven": {"driven"}, "swing": {"swing"},
+           "counterfactual": {"swing"}}
 #: The swing's delivery at impact (scalars) and its trajectories up to ``duration_s``.
 SWING_QUANTITIES = {"clubhead_speed", "impact_time", "velocity_face_centre_at_impact",
                     "face_normal_at_impact", "dynamic_loft", "dynamic_lie",
                     "lead_lag_at_impact", "droop_at_impact", "twist_at_impact",
                     "cg_displacement", "velocity_cg", "omega", "lead_lag", "droop", "twist"}
+#: The forward twist counterfactual's changes at impact, candidate − baseline.
+COUNTERFACTUAL_QUANTITIES = {"delta_clubhead_speed", "delta_impact_time", "delta_face_angle",
+                             "delta_dynamic_loft", "delta_dynamic_lie",
+                             "delta_velocity_face_centre_at_impact", "delta_omega_at_impact",
+                             "delta_velocity_cg_at_impact", "delta_lead_lag_at_impact",
+                             "delta_droop_at_impact", "delta_twist_at_impact",
+                             "delta_lead_slope_at_impact"}
 _PRODUCES = {
     "static": {"tip_displacement", "tip_rotation", "lead_lag", "droop", "twist"},
     "modal": {"bending_x_1", "bending_x_2", "bending_y_1", "bending_y_2", "torsion_1"},
@@ -45,10 +54,11 @@ _PRODUCES = {
     "driven": {"cg_displacement", "head_rotation", "omega", "velocity_cg", "velocity_face_centre",
                "lead_lag", "droop", "twist", "linear_momentum", "angular_momentum"},
     "swing": SWING_QUANTITIES,
+    "counterfactual": COUNTERFACTUAL_QUANTITIES,
 }
 _ORACLE_FOR = {"static": {"fe_static", "none"}, "modal": {"fe_modal", "none"},
                "free_vibration": {"fe_modal", "none"}, "driven": {"momentum", "none"},
-               "swing": {"none"}}
+               "swing": {"none"}, "counterfactual": {"none"}}
 
 
 @dataclass(frozen=True, eq=False)
@@ -76,6 +86,11 @@ class Scenario:
     #: The swing rig's player (None for the club rigs) and its file's bytes.
     player: Player | None = None
     player_bytes: bytes = b""
+    #: The counterfactual's candidate club (the document with the declared changes), the
+    #: changes themselves and the release event.
+    candidate: FittingDocument | None = None
+    candidate_changes: dict[str, float] | None = None
+    release: str = "top"
 
     def sample_times_s(self) -> np.ndarray:
         """The common time grid: interval, 2·interval, …, duration."""
@@ -128,9 +143,15 @@ def _check(data: dict[str, Any]) -> list[Violation]:
         elif q not in _PRODUCES[procedure]:
             problems.append(Violation(f"/quantities/{i}", f"not produced by procedure "
                                       f"{procedure!r}", q))
-    if procedure == "swing" and "player" not in data:
-        problems.append(Violation("/player", "required by procedure 'swing'", None))
-    if procedure in ("free_vibration", "driven", "swing"):
+    if procedure in ("swing", "counterfactual") and "player" not in data:
+        problems.append(Violation("/player", f"required by procedure {procedure!r}", None))
+    if (procedure == "counterfactual") != ("candidate" in data):
+        problems.append(Violation("/candidate", "required by procedure 'counterfactual' and "
+                                  "only there", data.get("candidate")))
+    if "release" in data and procedure != "counterfactual":
+        problems.append(Violation("/release", "only for procedure 'counterfactual'",
+                                  data["release"]))
+    if procedure in ("free_vibration", "driven", "swing", "counterfactual"):
         for key in ("duration_s", "sample_interval_s"):
             if key not in data:
                 problems.append(Violation(f"/{key}", "required by a dynamic procedure", None))
@@ -162,6 +183,8 @@ def load_scenario(path: str | Path) -> Scenario:
     doc, raw = _document(data["document"], path.parent, str(path))
     player, player_raw = (_player(data["player"], path.parent, str(path)) if "player" in data
                           else (None, b""))
+    candidate = (_candidate(doc, data["candidate"], str(path)) if "candidate" in data
+                 else None)
     zeros = [0.0, 0.0, 0.0]
     return Scenario(
         name=data["name"], description=data["description"], source=str(path),
@@ -175,7 +198,21 @@ def load_scenario(path: str | Path) -> Scenario:
         duration_s=float(data.get("duration_s", 0.0)),
         sample_interval_s=float(data.get("sample_interval_s", 0.0)),
         fixed_step_s=float(data["fixed_step_s"]) if "fixed_step_s" in data else None,
-        player=player, player_bytes=player_raw)
+        player=player, player_bytes=player_raw, candidate=candidate,
+        candidate_changes=dict(data["candidate"]) if "candidate" in data else None,
+        release=data.get("release", "top"))
+
+
+def _candidate(doc: FittingDocument, changes: dict[str, float], source: str) -> FittingDocument:
+    """The scenario's document with the declared changes (interchange/club/candidates.py)."""
+    try:
+        if "head_mass_delta_g" in changes:
+            doc = with_head_mass(doc, changes["head_mass_delta_g"])
+        if "tip_ei_scale" in changes:
+            doc = with_tip_stiffness(doc, changes["tip_ei_scale"], changes["tip_from_butt_mm"])
+    except InterchangeError as exc:
+        raise DocumentError(source, [Violation("/candidate", str(exc), changes)]) from None
+    return doc
 
 
 def _bundled_dir() -> Path:
@@ -185,7 +222,7 @@ def _bundled_dir() -> Path:
 def scenario_names() -> list[str]:
     """Names of the bundled scenarios, in run order."""
     order = ["static_tip_load", "modes", "free_vibration", "torsion_ring", "driven_torque",
-             "swing"]
+             "swing", "counterfactual"]
     found = sorted(p.stem for p in _bundled_dir().glob("*.toml"))
     return [n for n in order if n in found] + [n for n in found if n not in order]
 

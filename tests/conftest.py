@@ -11,6 +11,10 @@ import pytest
 
 from interchange.wire.formats import FORMATS
 
+#: Each engine backend and the module that must import for it to run.
+ENGINE_MODULES = {"mujoco": "mujoco", "drake": "pydrake", "dart": "dartpy",
+                  "pybullet": "pybullet", "opensim": "opensim"}
+
 #: Each wire format's bundled example, as its registry record names it.
 EXAMPLE_NAMES = {version: fmt.example for version, fmt in FORMATS.items()}
 

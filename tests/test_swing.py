@@ -28,6 +28,7 @@ from interchange.swing.simulate import FIXED_HORIZON, SwingOptions, run_swing
 from interchange.wire.models._mapping import from_wire, to_wire
 from interchange.wire.models.player import Player
 from tests.conftest import example_json, require_module
+from tests.players import steady_player
 
 ENGINES = {"mujoco": "mujoco", "drake": "pydrake", "dart": "dartpy", "pybullet": "pybullet",
            "opensim": "opensim"}
@@ -54,24 +55,6 @@ def _player(handedness: str = "right") -> Player:
     return from_wire(Player, data)
 
 
-def _pulse(level_nm: float) -> dict:
-    return {"kind": "pulse", "level_nm": level_nm, "on_s": 0.0, "rise_s": 0.05, "off_s": 0.6,
-            "fall_s": 0.0}
-
-
-def _steady_player() -> Player:
-    """The default golfer driven steadily: every in-plane torque ramps up over 50 ms and is then
-    held through impact (torso 144, shoulder 104, wrist 20 N·m). Under a steady drive the
-    directions are the textbook ones; the default player's wrist torque ramps down right at
-    impact, which sets the shaft ringing, so its lead/lag at impact is a vibration's phase
-    (docs/swing.md, "Findings")."""
-    data = to_wire(default_player())
-    for name, level in (("torso_rotation", 144.0), ("shoulder_swing", 104.0),
-                        ("wrist_cock", 20.0)):
-        data["controls"][name] = _pulse(level)
-    return from_wire(Player, data)
-
-
 @functools.cache
 def _mujoco_run(head_mass_g: float | None = None, ei_scale: float | None = None,
                 handedness: str = "right", steady: bool = False):
@@ -82,7 +65,7 @@ def _mujoco_run(head_mass_g: float | None = None, ei_scale: float | None = None,
     if ei_scale is not None:
         changes["ei_scale"] = ei_scale
     doc = _doc(**changes)
-    player = _steady_player() if steady else _player(handedness)
+    player = steady_player() if steady else _player(handedness)
     return swing(doc, player, "mujoco").run
 
 

@@ -1,0 +1,199 @@
+"""Control-affine access (interchange/counterfactual/affine.py): v̇ = a_d(x) + B_a(x) u.
+
+* The five engines' a_d and B_a at the same state of a swing agree (each from its own mass
+  matrix and bias forces: MuJoCo's CRB and RNE, Drake's, DART's, PyBullet's by forward
+  dynamics, OpenSim's inverse dynamics).
+* They are the engine's dynamics: v̇ = a_d + B_a u integrated by scipy (DOP853, rtol 1e-10;
+  a_d and B_a read from MuJoCo at every evaluation) from the top of the backswing reproduces
+  every engine's own motion, with u = 0 (the forward ZTCF: the system falling from rest under
+  gravity and its springs) and with constant torques. The engines' distances from it are their
+  integrators' errors: OpenSim's error control 9e-8 m of head CG travel, PyBullet's 2e-6 s
+  explicit step 3e-6 m, the first-order implicit step at 1e-5 s 2.2e-5 m (measured; the
+  tolerances are about 3 times these).
+* a_d holds the passive forces: with the shaft's springs and dampers removed the drift changes
+  by exactly −M⁻¹(k q + c v) (DEFINITIONS.md: leaving them out is a known defect).
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from interchange import wire
+from interchange.counterfactual.affine import control_affine, frame_map, input_matrix
+from interchange.counterfactual.case import swing_case
+from interchange.counterfactual.ztcf import ztcf_run
+from interchange.swing.rig import GOLFER_COORDINATES
+from interchange.swing.simulate import run_swing, top_of_backswing_start
+from tests.conftest import ENGINE_MODULES, example_json, require_module
+
+#: Shaft segments of the integration checks (the scipy reference calls the engine ~3e4 times).
+SEGMENTS = 4
+#: Head CG distance from the scipy reference over the downswing, m: ~3 × the measured.
+CG_TOLERANCE_M = {"mujoco": 7e-5, "drake": 7e-5, "dart": 7e-5, "pybullet": 1e-5,
+                  "opensim": 3e-7}
+#: The constant torques of the driven check, N·m (a quarter of the default player's drive).
+CONSTANT_U = {"torso_rotation": 35.0, "shoulder_swing": 25.0, "shoulder_lift": 4.0,
+              "forearm_roll": 0.0, "wrist_cock": 5.0}
+
+
+def _document():
+    return wire.from_json(example_json("golf-club/fitting-document/v1"), "<example document>")
+
+
+@functools.cache
+def _case(backend: str, segments: int = 10):
+    require_module(ENGINE_MODULES[backend])
+    return swing_case(_document(), backend=backend, segments=segments)
+
+
+@functools.cache
+def _mid_downswing_affine(backend: str):
+    """a_d, B_a and the head CG's accelerations at MuJoCo's state 0.2 s into the swing."""
+    from interchange.counterfactual.drift import drift_at
+    reference = _case("mujoco").run
+    k = int(np.argmin(np.abs(reference.time_s - 0.2)))
+    plant = _case(backend).plant()
+    try:
+        return drift_at(plant, 0.2, reference.positions[k], reference.velocities[k])
+    finally:
+        plant.tree_plant.close()
+
+
+@pytest.mark.parametrize("backend", [b for b in ENGINE_MODULES if b != "mujoco"])
+def test_the_engines_drift_and_input_map_agree_at_one_state(backend):
+    ours, ref = _mid_downswing_affine(backend), _mid_downswing_affine("mujoco")
+
+    def rel(a, b):
+        return float(np.linalg.norm(a - b) / np.linalg.norm(b))
+    # Measured: Drake and DART 5e-11, OpenSim 1.6e-10, PyBullet 3.3e-9 (its mass matrix by
+    # forward dynamics); the mass matrix's condition number (~1e7) amplifies round-off.
+    assert rel(ours.affine.drift_rad_s2, ref.affine.drift_rad_s2) < 1e-8
+    assert rel(ours.affine.input_map, ref.affine.input_map) < 1e-8
+    assert rel(ours.drift_linear, ref.drift_linear) < 1e-9
+    assert rel(ours.input_linear, ref.input_linear) < 1e-9
+
+
+def test_the_input_map_is_the_mass_matrix_solve_of_unit_forces():
+    s = _mid_downswing_affine("mujoco")
+    mass, b_a = s.affine.mass_matrix, s.affine.input_map
+    plant = _case("mujoco").plant()
+    try:
+        bt = input_matrix(plant.tree_plant, GOLFER_COORDINATES)
+    finally:
+        plant.tree_plant.close()
+    np.testing.assert_allclose(mass @ b_a, bt, atol=1e-9)
+    # The golfer's inputs act on the golfer's coordinates, in order, one each.
+    np.testing.assert_array_equal(bt[:5], np.eye(5))
+    assert not bt[5:].any()
+    # ... and the drift balances the bias forces: M a_d = −b.
+    np.testing.assert_allclose(mass @ s.affine.drift_rad_s2, -s.affine.bias_nm,
+                               rtol=1e-9, atol=1e-9 * np.abs(s.affine.bias_nm).max())
+
+
+def test_the_drift_holds_the_shafts_springs_and_dampers():
+    """Rebuilt without the shaft's springs and dampers, the drift changes by M⁻¹(k q + c v)."""
+    from dataclasses import replace
+
+    from interchange.swing.simulate import build_swing_plant
+    case = _case("mujoco")
+    run = case.run
+    k = int(np.argmin(np.abs(run.time_s - 0.2)))
+    q, v = run.positions[k], run.velocities[k]
+    joints = tuple(replace(j, stiffness_nm_rad=np.zeros(3), damping_nms_rad=np.zeros(3))
+                   for j in case.model.joints)
+    bare = replace(case.model, joints=joints)
+    full_plant, bare_plant = case.plant(), build_swing_plant(case.backend, case.player, bare,
+                                                            case.loft_rad, case.settings)
+    try:
+        full = control_affine(full_plant.tree_plant, q, v, GOLFER_COORDINATES)
+        none = control_affine(bare_plant.tree_plant, q, v, GOLFER_COORDINATES)
+        tree = full_plant.tree
+        passive = tree.stiffness_nm_rad() * q + tree.damping_nms_rad() * v
+        golfer_passive = passive.copy()
+        golfer_passive[full_plant.shaft] = 0.0
+        shaft_passive = passive - golfer_passive
+    finally:
+        full_plant.tree_plant.close()
+        bare_plant.tree_plant.close()
+    expected = none.drift_rad_s2 - np.linalg.solve(full.mass_matrix, shaft_passive)
+    scale = np.abs(full.drift_rad_s2).max()
+    np.testing.assert_allclose(full.drift_rad_s2, expected, atol=1e-9 * scale)
+    assert np.abs(full.drift_rad_s2 - none.drift_rad_s2).max() > 1e-2 * scale
+
+
+def test_the_frame_map_is_the_jacobian():
+    """J(q) x read as the twist at velocity x equals the finite-difference Jacobian of the
+    head CG's position (central differences, h = 1e-7 rad)."""
+    case = _case("mujoco")
+    run = case.run
+    q = run.positions[int(np.argmin(np.abs(run.time_s - 0.2)))]
+    n = len(q)
+    plant = case.plant()
+    tp = plant.tree_plant
+    try:
+        _angular, linear = frame_map(tp, "head_cg", q, np.eye(n))
+        numeric = np.zeros((3, n))
+        for j in range(n):
+            step = np.zeros(n)
+            step[j] = 1e-7
+            tp.set_state(q + step, np.zeros(n))
+            plus = tp.frame_pose("head_cg").translation
+            tp.set_state(q - step, np.zeros(n))
+            minus = tp.frame_pose("head_cg").translation
+            numeric[:, j] = (plus - minus) / 2e-7
+    finally:
+        tp.close()
+    np.testing.assert_allclose(linear, numeric, atol=1e-6)
+
+
+@functools.cache
+def _scipy_reference(u_key: tuple):
+    """v̇ = a_d + B_a u with MuJoCo's a_d and B_a, by DOP853, from the top (N = SEGMENTS)."""
+    u = dict(u_key)
+    case = _case("mujoco", SEGMENTS)
+    plant = case.plant()
+    tp = plant.tree_plant
+    try:
+        start = top_of_backswing_start(plant)
+        n = len(start.positions)
+        u_vector = np.array([u[name] for name in GOLFER_COORDINATES])
+        times = case.run.time_s[case.run.time_s <= 0.25]
+
+        def rhs(_t, x):
+            affine = control_affine(tp, x[:n], x[n:], GOLFER_COORDINATES)
+            return np.concatenate([x[n:], affine.acceleration(u_vector)])
+        sol = solve_ivp(rhs, (0.0, times[-1]), np.concatenate([start.positions,
+                                                               start.velocities]),
+                        method="DOP853", rtol=1e-10, atol=1e-10, t_eval=times)
+        cg = []
+        for q in sol.y[:n].T:
+            tp.set_state(q, np.zeros(n))
+            cg.append(tp.frame_pose("head_cg").translation)
+        return times, np.array(cg)
+    finally:
+        tp.close()
+
+
+@pytest.mark.parametrize("driven", [False, True], ids=["u = 0 (forward ZTCF)", "constant u"])
+@pytest.mark.parametrize("backend", list(ENGINE_MODULES))
+def test_integrating_the_drift_and_input_map_reproduces_the_engines_motion(backend, driven):
+    u = CONSTANT_U if driven else dict.fromkeys(GOLFER_COORDINATES, 0.0)
+    times, reference = _scipy_reference(tuple(sorted(u.items())))
+    case = _case(backend, SEGMENTS)
+    if driven:
+        from interchange.swing.simulate import FIXED_HORIZON, SwingOptions
+        run = run_swing(case.backend, case.player, case.model, case.loft_rad,
+                        SwingOptions(sample_s=case.options.sample_s, horizon_s=float(times[-1]),
+                                     impact=FIXED_HORIZON), case.settings,
+                        controls=lambda _t: u)
+    else:
+        run = ztcf_run(case, top_of_backswing_start)
+    rows = np.searchsorted(run.time_s, times - 1e-12)
+    error = np.linalg.norm(run.cg[rows] - reference, axis=1).max()
+    travel = np.linalg.norm(reference[-1] - reference[0])
+    assert travel > 0.2, "the head falls (or is driven) through 0.2 m at least"
+    assert error < CG_TOLERANCE_M[backend], (error, travel)

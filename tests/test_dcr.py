@@ -1,0 +1,187 @@
+"""The drift-control ratio (interchange/counterfactual/dcr.py).
+
+Algebra (hypothesis): the box supremum is the vertex maximum and bounds every point of the box;
+the ellipsoid supremum bounds every point of the ellipsoid and is attained (a dense sample of
+its surface reaches it), is σ_max(G L) when centred, and handles the trust-region hard case;
+scaling every torque limit by k divides the DCR by k; scaling W leaves it unchanged.
+
+Along the default swing (MuJoCo, and every engine): finite and non-negative everywhere; the
+same identities end to end; an ellipsoid inscribed in the box gives a DCR at least the box's
+(a smaller set has a smaller supremum).
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import math
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from interchange import wire
+from interchange.counterfactual.case import swing_case
+from interchange.counterfactual.dcr import (
+    AdmissibleSet,
+    Projection,
+    box_sup,
+    dcr,
+    dcr_value,
+    ellipsoid_sup,
+)
+from interchange.errors import ModelError
+from interchange.wire.models._mapping import from_wire, to_wire
+from interchange.wire.models.player import Player
+from tests.conftest import ENGINE_MODULES, example_json, require_module
+
+finite = st.floats(-10.0, 10.0, allow_nan=False, allow_infinity=False)
+
+
+def _matrix(rows: int, cols: int):
+    return arrays(np.float64, (rows, cols), elements=finite)
+
+
+@settings(max_examples=60, deadline=None)
+@given(g=_matrix(6, 5), lower=arrays(np.float64, 5, elements=st.floats(-100.0, -0.1)),
+       upper=arrays(np.float64, 5, elements=st.floats(0.1, 100.0)), seed=st.integers(0, 2**31))
+def test_the_box_supremum_is_the_vertex_maximum_and_bounds_the_box(g, lower, upper, seed):
+    sup = box_sup(g, lower, upper)
+    vertices = np.array(list(itertools.product(*zip(lower, upper))))
+    assert sup == pytest.approx(max(np.linalg.norm(g @ v) for v in vertices), rel=1e-12)
+    inside = np.random.default_rng(seed).uniform(lower, upper, size=(200, 5))
+    assert np.all(np.linalg.norm(inside @ g.T, axis=1) <= sup * (1 + 1e-12) + 1e-12)
+
+
+def _sphere(m: int, count: int, seed: int) -> np.ndarray:
+    z = np.random.default_rng(seed).normal(size=(count, m))
+    return z / np.linalg.norm(z, axis=1, keepdims=True)
+
+
+@settings(max_examples=60, deadline=None)
+@given(g=_matrix(6, 3), a=arrays(np.float64, 6, elements=finite), seed=st.integers(0, 2**31))
+def test_the_ellipsoid_supremum_bounds_and_is_attained(g, a, seed):
+    sup = ellipsoid_sup(a, g)
+    z = _sphere(3, 40000, seed)
+    sampled = np.linalg.norm(a + z @ g.T, axis=1).max()
+    assert sampled <= sup * (1 + 1e-10) + 1e-12
+    # 4e4 points on a 2-sphere come within ~0.02 rad of the maximiser: the value within 1e-3.
+    assert sampled >= sup * (1 - 2e-3) - 1e-9
+
+
+@settings(max_examples=40, deadline=None)
+@given(g=_matrix(6, 5))
+def test_a_centred_ellipsoid_gives_the_largest_singular_value(g):
+    assert ellipsoid_sup(np.zeros(6), g) == pytest.approx(np.linalg.svd(g, compute_uv=False)[0],
+                                                          rel=1e-9, abs=1e-12)
+
+
+def test_the_hard_case_of_the_ellipsoid_supremum():
+    """Gᵀa orthogonal to the top eigenvector: λ = λ_max and z completed along it."""
+    g = np.diag([3.0, 1.0])
+    a = np.array([0.0, 0.5])
+    # max over the unit circle of 9 x² + (y + 0.5)²: y = 0.5/8 (from 2(y+.5) = 18 y), so
+    # x² = 1 − y², value 9(1 − y²) + (y + 0.5)².
+    y = 0.5 / 8.0
+    assert ellipsoid_sup(a, g) == pytest.approx(math.sqrt(9 * (1 - y * y) + (y + 0.5) ** 2),
+                                                rel=1e-12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(wa=arrays(np.float64, 6, elements=finite), wb=_matrix(6, 5),
+       k=st.floats(0.01, 100.0), c=st.floats(0.01, 100.0))
+def test_scaling_the_limits_divides_and_scaling_w_leaves_it(wa, wb, k, c):
+    box = AdmissibleSet("box", lower=-np.arange(1.0, 6.0), upper=np.arange(2.0, 7.0))
+    scaled = AdmissibleSet("box", lower=k * box.lower, upper=k * box.upper)
+    base, sup = dcr_value(wa, wb, box, epsilon=1e-300)
+    assume(sup > 1e-6)  # ε is what keeps W B_a = 0 finite, and it does not scale
+    assert dcr_value(wa, wb, scaled, epsilon=1e-300)[0] == pytest.approx(base / k, rel=1e-12)
+    assert dcr_value(c * wa, c * wb, box, epsilon=1e-300)[0] == pytest.approx(base, rel=1e-12)
+
+
+# ---------------------------------------------------------------- along the swing
+@functools.cache
+def _case(backend: str = "mujoco", player: Player | None = None):
+    require_module(ENGINE_MODULES[backend])
+    doc = wire.from_json(example_json("golf-club/fitting-document/v1"), "<example document>")
+    return swing_case(doc, player, backend)
+
+
+def _player_with(box_scale: float = 1.0, ellipsoid: bool = False) -> Player:
+    data = to_wire(_case().player)
+    limits = []
+    for row in data["admissible_controls"]["box"].values():
+        row["min_nm"] *= box_scale
+        row["max_nm"] *= box_scale
+        limits.append(min(-row["min_nm"], row["max_nm"]))
+    if ellipsoid:  # the largest centred ellipsoid with these axes inside the box
+        shape = np.diag(np.square(limits)).ravel().tolist()
+        data["admissible_controls"]["ellipsoid"] = {"centre_nm": [0.0] * 5, "shape_nm2": shape}
+    return from_wire(Player, data)
+
+
+DEFAULT_W = Projection()
+
+
+@functools.cache
+def _series(projection: Projection = DEFAULT_W, player: Player | None = None,
+            admissible: str = "box"):
+    case = _case()
+    if player is not None:
+        from dataclasses import replace
+        case = replace(case, player=player)
+    return dcr(case, projection, admissible)
+
+
+def test_the_dcr_series_is_finite_and_non_negative_and_summarised():
+    data = _series()
+    values = np.asarray(data["dcr"])
+    assert np.all(np.isfinite(values)) and np.all(values >= 0.0)
+    assert data["summary"]["at_impact"] == values[-1]
+    assert data["summary"]["maximum"] == values.max()
+    assert data["summary"]["time_of_maximum_s"] == data["time_s"][int(values.argmax())]
+    assert data["time_s"][-1] == _case().run.impact_time_s
+    assert data["projection"]["kind"] == "spatial" and data["admissible_set"]["kind"] == "box"
+    assert data["epsilon"] > 0.0
+    # At impact the drift dominates what the player's torques can do to the head (measured 4.0).
+    assert values[-1] > 1.0
+
+
+def test_doubling_every_torque_limit_halves_the_dcr_along_the_swing():
+    base, doubled = _series(), _series(player=_player_with(2.0))
+    np.testing.assert_allclose(doubled["dcr"], np.asarray(base["dcr"]) / 2.0, rtol=1e-9)
+
+
+def test_scaling_the_projection_leaves_the_dcr_along_the_swing():
+    base, scaled = _series(), _series(Projection(scale=7.5))
+    np.testing.assert_allclose(scaled["dcr"], base["dcr"], rtol=1e-9)
+
+
+def test_the_inscribed_ellipsoid_gives_at_least_the_box_dcr():
+    player = _player_with(ellipsoid=True)
+    box, ellipse = _series(player=player), _series(player=player, admissible="ellipsoid")
+    assert ellipse["admissible_set"]["kind"] == "ellipsoid"
+    assert np.all(np.asarray(ellipse["dcr"]) >= np.asarray(box["dcr"]) * (1 - 1e-12))
+
+
+def test_an_ellipsoid_dcr_needs_an_ellipsoid_and_projections_are_declared():
+    with pytest.raises(ModelError, match="no admissible ellipsoid"):
+        AdmissibleSet.of_player(_case().player.admissible_controls, "ellipsoid")
+    for bad in ({"kind": "diagonal"}, {"angular_length_m": 0.0}, {"scale": -1.0},
+                {"angular_length_m": math.inf}):
+        with pytest.raises(ModelError):
+            Projection(**bad)
+
+
+@pytest.mark.parametrize("backend", [b for b in ENGINE_MODULES if b != "mujoco"])
+def test_every_engine_gives_a_finite_non_negative_dcr(backend):
+    ours = dcr(_case(backend))
+    values = np.asarray(ours["dcr"])
+    assert np.all(np.isfinite(values)) and np.all(values >= 0.0)
+    # The same swing in another engine: Drake and DART as MuJoCo to 1e-9; PyBullet and OpenSim
+    # 2.5 % higher at impact (the first-order engines' step error moves the state at impact,
+    # where the DCR rises 7 % per ms), ~3 times that allowed.
+    reference = _series()["summary"]["at_impact"]
+    assert ours["summary"]["at_impact"] == pytest.approx(reference, rel=0.075)

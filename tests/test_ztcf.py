@@ -1,0 +1,142 @@
+"""ZTCF in its four constructions and ZVCF (interchange/counterfactual/ztcf.py), against what
+DEFINITIONS.md says they must share and where they may differ:
+
+* pointwise at a state = a_d(x) of the control-affine split, computed apart;
+* the stitched trace = the pointwise sample at each of its times;
+* forward from the top = branched at t_b = 0 (a forward trajectory from an achieved state);
+  its first acceleration = the pointwise a_d at its start, to the step's order;
+* the stitched trace is *not* the forward trajectory's acceleration once the two states part;
+* ZVCF = a_d at zero velocity: equal to the pointwise ZTCF where the swing is at rest (the top),
+  far from it at speed (the velocity-product terms).
+
+The forward ZTCF against an independent integration lives in tests/test_control_affine.py.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+
+from interchange import wire
+from interchange.counterfactual import ztcf
+from interchange.counterfactual.affine import control_affine
+from interchange.counterfactual.case import swing_case
+from interchange.counterfactual.drift import state_at_impact
+from interchange.errors import ModelError
+from interchange.swing.rig import GOLFER_COORDINATES
+from interchange.swing.simulate import top_of_backswing_start
+from tests.conftest import example_json, require_module
+
+
+@functools.cache
+def _case():
+    require_module("mujoco")
+    doc = wire.from_json(example_json("golf-club/fitting-document/v1"), "<example document>")
+    return swing_case(doc)
+
+
+@functools.cache
+def _stitched():
+    return ztcf.stitched(_case())
+
+
+def _independent_drift(q, v):
+    plant = _case().plant()
+    try:
+        return control_affine(plant.tree_plant, q, v, GOLFER_COORDINATES).drift_rad_s2
+    finally:
+        plant.tree_plant.close()
+
+
+def test_pointwise_ztcf_is_the_drift_at_the_state():
+    run = _case().run
+    at_impact = ztcf.pointwise(_case())
+    assert at_impact["construction"] == "pointwise"
+    assert at_impact["time_s"] == run.impact_time_s
+    np.testing.assert_array_equal(at_impact["drift_acceleration_rad_s2"],
+                                  _independent_drift(*state_at_impact(run)))
+    k = 700
+    sample = ztcf.pointwise(_case(), float(run.time_s[k]))
+    np.testing.assert_array_equal(sample["drift_acceleration_rad_s2"],
+                                  _independent_drift(run.positions[k], run.velocities[k]))
+
+
+def test_the_stitched_trace_is_pointwise_samples_joined():
+    series, run = _stitched(), _case().run
+    assert series["construction"] == "stitched"
+    assert "not a dynamically integrated trajectory" in series["construction_definition"]
+    for j in (0, 37, 120):
+        t = series["time_s"][j]
+        point = ztcf.pointwise(_case(), t)
+        assert point["time_s"] == t
+        assert series["drift_acceleration_rad_s2"][j] == point["drift_acceleration_rad_s2"]
+    # Every 5th sample before impact, then the state at impact.
+    assert series["time_s"][1] == pytest.approx(5 * run.options.sample_s)
+    assert series["time_s"][-1] == run.impact_time_s
+
+
+def test_forward_from_the_top_is_branched_at_zero():
+    forward, branched = ztcf.forward(_case()), ztcf.branched(_case(), 0.0)
+    assert forward["construction"] == "forward" and branched["construction"] == "branched"
+    for key in ("time_s", "head_cg_speed_mps", "head_cg_in_world_m", "lead_lag_mm",
+                "golfer_angles_deg"):
+        assert forward[key] == branched[key], key
+    # The branch's achieved future is the swing itself.
+    speed = np.linalg.norm(_case().run.v_cg, axis=1)
+    np.testing.assert_array_equal(branched["achieved"]["head_cg_speed_mps"],
+                                  speed[:len(branched["time_s"])])
+
+
+def test_the_forward_trajectory_starts_with_the_pointwise_acceleration():
+    """The forward ZTCF's acceleration at its start, (−3 v₀ + 4 v₁ − v₂)/(2Δ) (second order in
+    the 0.2 ms sample Δ), against a_d there: the golfer's coordinates agree to 0.7 % of the
+    largest (measured: the first-order 1e-5 s step and the shaft's fast modes within Δ)."""
+    case = _case()
+    run = ztcf.ztcf_run(case, top_of_backswing_start)
+    v, dt = run.velocities, run.time_s[1] - run.time_s[0]
+    first = (-3.0 * v[0] + 4.0 * v[1] - v[2]) / (2.0 * dt)
+    a_d = _stitched()["drift_acceleration_rad_s2"][0]
+    golfer = slice(0, len(GOLFER_COORDINATES))
+    scale = np.abs(a_d[golfer]).max()
+    assert np.abs(first[golfer] - np.asarray(a_d)[golfer]).max() < 0.02 * scale
+
+
+def test_the_stitched_trace_is_not_the_forward_trajectorys_acceleration():
+    """Past the start the forward trajectory's state leaves the achieved one, and so does its
+    acceleration: at 0.2 s they differ by more than half."""
+    case = _case()
+    run = ztcf.ztcf_run(case, top_of_backswing_start)
+    k = int(np.argmin(np.abs(run.time_s - 0.2)))
+    forward_acc = (run.velocities[k + 1] - run.velocities[k - 1]) / (
+        run.time_s[k + 1] - run.time_s[k - 1])
+    series = _stitched()
+    j = int(np.argmin(np.abs(np.asarray(series["time_s"]) - run.time_s[k])))
+    stitched = np.asarray(series["drift_acceleration_rad_s2"][j])
+    golfer = slice(0, len(GOLFER_COORDINATES))
+    assert np.linalg.norm(forward_acc[golfer] - stitched[golfer]) > 0.5 * np.linalg.norm(
+        stitched[golfer])
+
+
+def test_zvcf_is_the_drift_at_zero_velocity():
+    zv, series, run = ztcf.zvcf(_case()), _stitched(), _case().run
+    assert zv["construction"] == "zvcf"
+    assert "not a trajectory" in zv["construction_definition"]
+    # At the top the swing is at rest: ZVCF and ZTCF are the same acceleration.
+    assert zv["drift_acceleration_rad_s2"][0] == series["drift_acceleration_rad_s2"][0]
+    q, _v = state_at_impact(run)
+    np.testing.assert_array_equal(zv["drift_acceleration_rad_s2"][-1],
+                                  _independent_drift(q, np.zeros_like(q)))
+    # At impact the velocity-product terms dominate: the two differ by far more than either.
+    a, b = zv["head_cg_linear_acceleration_m_s2"][-1], series[
+        "head_cg_linear_acceleration_m_s2"][-1]
+    assert np.linalg.norm(np.subtract(a, b)) > 0.5 * np.linalg.norm(b)
+
+
+def test_a_time_outside_the_downswing_is_refused():
+    for t in (-0.1, 0.5, float("nan"), float("inf")):
+        with pytest.raises(ModelError, match="within the downswing"):
+            ztcf.pointwise(_case(), t)
+        with pytest.raises(ModelError, match="within the downswing"):
+            ztcf.branched(_case(), t)

@@ -39,6 +39,8 @@ SWING_QUANTITIES = {"clubhead_speed", "impact_time", "velocity_face_centre_at_im
                     "cg_displacement", "velocity_cg", "omega", "lead_lag", "droop", "twist"}
 #: The forward twist counterfactual's changes at impact, candidate − baseline.
 COUNTERFACTUAL_QUANTITIES = {"delta_clubhead_speed", "delta_impact_time", "delta_face_angle",
+                             "delta_attack_angle", "delta_club_path", "delta_face_to_path",
+                             "delta_impact_toe", "delta_impact_high",
                              "delta_dynamic_loft", "delta_dynamic_lie",
                              "delta_velocity_face_centre_at_impact", "delta_omega_at_impact",
                              "delta_velocity_cg_at_impact", "delta_lead_lag_at_impact",

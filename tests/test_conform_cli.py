@@ -43,7 +43,7 @@ def test_exit_0_and_json_contract(mujoco_run):
     status, out, _, _ = mujoco_run
     assert status == 0 and out["passed"] is True
     assert out["backends"] == ["mujoco"]
-    assert len(out["scenarios"]) == 6
+    assert len(out["scenarios"]) == 7
     v = out["verdicts"][0]
     assert set(v) >= {"scenario", "backend", "reference", "quantity", "error", "budget", "pass"}
     assert all(x["reference"].startswith("oracle:") for x in out["verdicts"])  # one backend
@@ -84,7 +84,7 @@ def test_archive_reads_back_and_every_message_validates(mujoco_run):
         reader = make_reader(stream)
         metadata = {m.name: m.metadata for m in reader.iter_metadata()}
         attachments = {a.name: a.data for a in reader.iter_attachments()}
-    assert counts["swing-sim/delivery-trajectory/v1"] == 4  # the four dynamic scenarios
+    assert counts["swing-sim/delivery-trajectory/v1"] == 5  # the five dynamic scenarios
     assert counts["interchange/conformance-comparison/v1"] == len(out["verdicts"])
     assert counts["foxglove.FrameTransform"] == 21 * (1000 + 500 + 200)  # head + 20 segments
     digest = hashlib.sha256(EXAMPLE.read_bytes()).hexdigest()
@@ -99,7 +99,7 @@ def test_archive_info_and_export(mujoco_run, tmp_path, capsys):
     _, _, archive, _ = mujoco_run
     assert main(["archive", "info", str(archive), "--format", "json"]) == 0
     info = json.loads(capsys.readouterr().out)
-    assert info["complete"] is True and len(info["finished"]) == 6
+    assert info["complete"] is True and len(info["finished"]) == 7
     target = tmp_path / "traj.json"
     assert main(["archive", "export", str(archive), "--scenario", "free_vibration",
                  "--backend", "mujoco", "-o", str(target)]) == 0

@@ -24,10 +24,11 @@ def test_bundled_scenarios_load_and_cover_the_required_cases():
     scenarios = default_scenarios()
     assert [s.name for s in scenarios] == scenario_names()
     procedures = {s.procedure for s in scenarios}
-    assert procedures == {"static", "modal", "free_vibration", "driven", "swing"}
+    assert procedures == {"static", "modal", "free_vibration", "driven", "swing", "counterfactual"}
     for s in scenarios:
         assert s.document.metadata.model_name  # the bundled example club
-        assert (s.player is not None) == (s.procedure == "swing")
+        assert (s.player is not None) == (s.procedure in ("swing", "counterfactual"))
+        assert (s.candidate is not None) == (s.procedure == "counterfactual")
         if s.procedure in ("free_vibration", "driven", "swing"):
             assert len(s.sample_times_s()) == round(s.duration_s / s.sample_interval_s)
 
@@ -240,3 +241,51 @@ def test_a_swing_scenario_needs_a_player(tmp_path):
     with pytest.raises(DocumentError) as info:
         load_scenario(path)
     assert "/player" in str(info.value)
+
+
+def _counterfactual_scenario_text() -> str:
+    return (Path(__file__).resolve().parent.parent / "conformance" / "scenarios"
+            / "counterfactual.toml").read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize("edit, pointer", [
+    (("candidate = {", "# candidate = {"), "/candidate"),  # required by the procedure
+    (("candidate = { head_mass_delta_g = 10.0, ", "candidate = { "), None),  # tip only: fine
+    (("tip_ei_scale = 1.5, ", ""), "/candidate"),  # tip_from_butt_mm without its scale
+    (("head_mass_delta_g = 10.0", "head_mass_delta_g = -500.0"), "/candidate/head_mass_delta_g"),
+    (('release = "top"', 'release = "impact"'), "/release"),
+    (("tip_from_butt_mm = 900.0", "tip_from_butt_mm = 5000.0"), "/candidate"),  # no station
+])
+def test_counterfactual_scenario_errors_name_the_pointer(tmp_path, edit, pointer):
+    text = _counterfactual_scenario_text()
+    assert edit[0] in text
+    path = tmp_path / "counterfactual.toml"
+    path.write_text(text.replace(edit[0], edit[1], 1), "utf-8")
+    if pointer is None:
+        assert load_scenario(path).candidate is not None
+        return
+    with pytest.raises(DocumentError) as info:
+        load_scenario(path)
+    assert info.value.pointer == pointer, str(info.value)
+
+
+def test_a_candidate_or_release_outside_the_counterfactual_is_refused(tmp_path):
+    swing = (Path(__file__).resolve().parent.parent / "conformance" / "scenarios"
+             / "swing.toml").read_text(encoding="utf-8")
+    for extra, pointer in (("candidate = { head_mass_delta_g = 1.0 }", "/candidate"),
+                           ('release = "top"', "/release")):
+        path = tmp_path / "swing.toml"
+        path.write_text(swing.replace('rig = "swing"', f'{extra}\nrig = "swing"'), "utf-8")
+        with pytest.raises(DocumentError) as info:
+            load_scenario(path)
+        assert info.value.pointer == pointer
+
+
+def test_the_counterfactual_scenario_builds_its_candidate():
+    scenario = default_scenarios(["counterfactual"])[0]
+    base, cand = scenario.document, scenario.candidate
+    assert cand.head.mass_kg == pytest.approx(base.head.mass_kg + 0.010, abs=1e-12)
+    tip = [(a.ei_nm2, b.ei_nm2) for a, b in zip(base.shaft.profile, cand.shaft.profile)]
+    stations = [s.station_from_butt_m for s in base.shaft.profile]
+    for (ei0, ei1), station in zip(tip, stations):
+        assert ei1 == pytest.approx(ei0 * (1.5 if station >= 0.9 - 1e-12 else 1.0), rel=1e-12)

@@ -22,32 +22,45 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from interchange import wire
+from interchange.backends.base import get_backend
 from interchange.counterfactual.affine import control_affine, frame_map, input_matrix
-from interchange.counterfactual.case import swing_case
-from interchange.counterfactual.ztcf import ztcf_run
-from interchange.swing.rig import GOLFER_COORDINATES
-from interchange.swing.simulate import run_swing, top_of_backswing_start
-from tests.conftest import ENGINE_MODULES, example_json, require_module
+from interchange.counterfactual.ztcf import zero_controls
+from interchange.swing.api import default_player
+from interchange.swing.rig import GOLFER_COORDINATES, swing_club_model
+from interchange.swing.simulate import (
+    FIXED_HORIZON,
+    SwingOptions,
+    build_swing_plant,
+    run_swing,
+    top_of_backswing_start,
+)
+from tests.conftest import ENGINE_MODULES, require_module
+from tests.swing_cases import example_case, example_document
 
 #: Shaft segments of the integration checks (the scipy reference calls the engine ~3e4 times).
 SEGMENTS = 4
 #: Head CG distance from the scipy reference over the downswing, m: ~3 × the measured.
 CG_TOLERANCE_M = {"mujoco": 7e-5, "drake": 7e-5, "dart": 7e-5, "pybullet": 1e-5,
                   "opensim": 3e-7}
+#: The integration checks' sample interval and span (0.25 s, most of a downswing).
+SAMPLE_S, HORIZON_SAMPLES = 2e-4, 1250
 #: The constant torques of the driven check, N·m (a quarter of the default player's drive).
 CONSTANT_U = {"torso_rotation": 35.0, "shoulder_swing": 25.0, "shoulder_lift": 4.0,
               "forearm_roll": 0.0, "wrist_cock": 5.0}
 
 
-def _document():
-    return wire.from_json(example_json("golf-club/fitting-document/v1"), "<example document>")
-
-
-@functools.cache
-def _case(backend: str, segments: int = 10):
+def _plant(backend: str, segments: int = 10):
+    """The swing rig of the example driver in ``backend`` at its swing settings, unswung (the
+    caller closes it)."""
     require_module(ENGINE_MODULES[backend])
-    return swing_case(_document(), backend=backend, segments=segments)
+    doc = example_document()
+    engine = get_backend(backend)
+    return build_swing_plant(engine, default_player(), swing_club_model(doc, segments),
+                             doc.head.nominal_loft_rad)
+
+
+def _case(backend: str, segments: int = 10):
+    return example_case(backend, segments)
 
 
 @functools.cache
@@ -56,7 +69,7 @@ def _mid_downswing_affine(backend: str):
     from interchange.counterfactual.drift import drift_at
     reference = _case("mujoco").run
     k = int(np.argmin(np.abs(reference.time_s - 0.2)))
-    plant = _case(backend).plant()
+    plant = _plant(backend)
     try:
         return drift_at(plant, 0.2, reference.positions[k], reference.velocities[k])
     finally:
@@ -73,14 +86,14 @@ def test_the_engines_drift_and_input_map_agree_at_one_state(backend):
     # forward dynamics); the mass matrix's condition number (~1e7) amplifies round-off.
     assert rel(ours.affine.drift_rad_s2, ref.affine.drift_rad_s2) < 1e-8
     assert rel(ours.affine.input_map, ref.affine.input_map) < 1e-8
-    assert rel(ours.drift_linear, ref.drift_linear) < 1e-9
-    assert rel(ours.input_linear, ref.input_linear) < 1e-9
+    assert rel(ours.drift_linear_m_s2, ref.drift_linear_m_s2) < 1e-9
+    assert rel(ours.input_linear_m_s2_per_nm, ref.input_linear_m_s2_per_nm) < 1e-9
 
 
 def test_the_input_map_is_the_mass_matrix_solve_of_unit_forces():
     s = _mid_downswing_affine("mujoco")
     mass, b_a = s.affine.mass_matrix, s.affine.input_map
-    plant = _case("mujoco").plant()
+    plant = _plant("mujoco")
     try:
         bt = input_matrix(plant.tree_plant, GOLFER_COORDINATES)
     finally:
@@ -154,14 +167,13 @@ def test_the_frame_map_is_the_jacobian():
 def _scipy_reference(u_key: tuple):
     """v̇ = a_d + B_a u with MuJoCo's a_d and B_a, by DOP853, from the top (N = SEGMENTS)."""
     u = dict(u_key)
-    case = _case("mujoco", SEGMENTS)
-    plant = case.plant()
+    plant = _plant("mujoco", SEGMENTS)
     tp = plant.tree_plant
     try:
         start = top_of_backswing_start(plant)
         n = len(start.positions)
         u_vector = np.array([u[name] for name in GOLFER_COORDINATES])
-        times = case.run.time_s[case.run.time_s <= 0.25]
+        times = np.arange(0, HORIZON_SAMPLES + 1) * SAMPLE_S
 
         def rhs(_t, x):
             affine = control_affine(tp, x[:n], x[n:], GOLFER_COORDINATES)
@@ -183,15 +195,14 @@ def _scipy_reference(u_key: tuple):
 def test_integrating_the_drift_and_input_map_reproduces_the_engines_motion(backend, driven):
     u = CONSTANT_U if driven else dict.fromkeys(GOLFER_COORDINATES, 0.0)
     times, reference = _scipy_reference(tuple(sorted(u.items())))
-    case = _case(backend, SEGMENTS)
-    if driven:
-        from interchange.swing.simulate import FIXED_HORIZON, SwingOptions
-        run = run_swing(case.backend, case.player, case.model, case.loft_rad,
-                        SwingOptions(sample_s=case.options.sample_s, horizon_s=float(times[-1]),
-                                     impact=FIXED_HORIZON), case.settings,
-                        controls=lambda _t: u)
-    else:
-        run = ztcf_run(case, top_of_backswing_start)
+    require_module(ENGINE_MODULES[backend])
+    doc = example_document()
+    # u = 0 is the forward ZTCF from the top (ztcf.zero_controls), run as interchange ztcf does.
+    run = run_swing(get_backend(backend), default_player(), swing_club_model(doc, SEGMENTS),
+                    doc.head.nominal_loft_rad,
+                    SwingOptions(sample_s=SAMPLE_S, horizon_s=HORIZON_SAMPLES * SAMPLE_S,
+                                 impact=FIXED_HORIZON),
+                    controls=(lambda _t: u) if driven else zero_controls)
     rows = np.searchsorted(run.time_s, times - 1e-12)
     error = np.linalg.norm(run.cg[rows] - reference, axis=1).max()
     travel = np.linalg.norm(reference[-1] - reference[0])

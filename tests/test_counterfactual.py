@@ -13,32 +13,20 @@ torques held, the club swapped.
 
 from __future__ import annotations
 
-import functools
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from interchange import wire
 from interchange.club.candidates import with_head_mass, with_tip_stiffness
-from interchange.counterfactual.case import swing_case
 from interchange.counterfactual.forward import UNCOCK, forward_counterfactual, release_of
 from interchange.errors import ModelError
 from interchange.swing.rig import GOLFER_COORDINATES
-from tests.conftest import ENGINE_MODULES, example_json, require_module
-from tests.players import steady_player
+from tests.conftest import ENGINE_MODULES
+from tests.swing_cases import example_case, example_document
 
 ENGINES = list(ENGINE_MODULES)
-
-
-def _document():
-    return wire.from_json(example_json("golf-club/fitting-document/v1"), "<example document>")
-
-
-@functools.cache
-def _baseline(backend: str, steady: bool = False):
-    require_module(ENGINE_MODULES[backend])
-    return swing_case(_document(), steady_player() if steady else None, backend)
 
 
 def _zero_everywhere(data) -> bool:
@@ -51,7 +39,7 @@ def _zero_everywhere(data) -> bool:
 
 @pytest.mark.parametrize("backend", ENGINES)
 def test_a_club_against_itself_is_exactly_zero(backend):
-    result = forward_counterfactual(_baseline(backend), _document())
+    result = forward_counterfactual(example_case(backend), example_document())
     data = result.to_json()
     for key in ("delta_twist_cg", "delta_twist_face", "delta_delivery",
                 "delta_impact_time_s", "delta_shaft_deflection"):
@@ -59,21 +47,22 @@ def test_a_club_against_itself_is_exactly_zero(backend):
     np.testing.assert_array_equal(result.candidate.positions, result.baseline.positions)
 
 
-def test_a_club_against_itself_is_exactly_zero_from_the_uncocking_too():
-    result = forward_counterfactual(_baseline("mujoco"), _document(), UNCOCK)
+@pytest.mark.parametrize("backend", ENGINES)
+def test_a_club_against_itself_is_exactly_zero_from_the_uncocking_too(backend):
+    result = forward_counterfactual(example_case(backend), example_document(), UNCOCK)
     data = result.to_json()
     assert data["release"]["event"] == UNCOCK and data["release"]["time_s"] > 0.0
     for key in ("delta_twist_cg", "delta_twist_face", "delta_delivery",
                 "delta_impact_time_s", "delta_shaft_deflection"):
         assert _zero_everywhere(data[key]), (key, data[key])
-    # MuJoCo restarts exactly from (q, v): the re-integrated baseline is the achieved one.
-    assert _zero_everywhere(data["baseline_restart"]["delta_delivery"])
+    if backend == "mujoco":  # it restarts exactly from (q, v): re-integrated = achieved
+        assert _zero_everywhere(data["baseline_restart"]["delta_delivery"])
 
 
 @pytest.mark.parametrize("backend", ENGINES)
 def test_a_heavier_head_arrives_later_and_slower(backend):
-    heavy = with_head_mass(_document(), 10.0)
-    result = forward_counterfactual(_baseline(backend), heavy)
+    heavy = with_head_mass(example_document(), 10.0)
+    result = forward_counterfactual(example_case(backend), heavy)
     delta = result.to_json()
     # Measured on every engine: +1.97 ms, −0.278 m/s (docs/counterfactual.md).
     assert 1.5e-3 < delta["delta_impact_time_s"] < 2.5e-3
@@ -82,16 +71,18 @@ def test_a_heavier_head_arrives_later_and_slower(backend):
 
 @pytest.mark.parametrize("backend", ENGINES)
 def test_a_stiffer_tip_adds_less_loft_from_the_lead_bend(backend):
-    stiff = with_tip_stiffness(_document(), 1.5, 900.0)
-    result = forward_counterfactual(_baseline(backend, steady=True), stiff)
+    stiff = with_tip_stiffness(example_document(), 1.5, 900.0)
+    result = forward_counterfactual(example_case(backend, steady=True), stiff)
     base, cand = result.baseline, result.candidate
-    # Measured (MuJoCo): the tip's lead slope at impact 4.51° → 1.22°.
+    # Measured (MuJoCo): the tip's lead slope at impact 4.51° → 1.22°, and the dynamic loft
+    # falls by 0.64°.
     assert base.lead_slope_at_impact_rad > math.radians(3.0)
     assert cand.lead_slope_at_impact_rad < 0.5 * base.lead_slope_at_impact_rad
+    assert cand.delivery.dynamic_loft_rad - base.delivery.dynamic_loft_rad < math.radians(-0.3)
 
 
 def test_the_uncocking_release_is_where_the_wrist_starts_uncocking_for_good():
-    run = _baseline("mujoco").run
+    run = example_case("mujoco").run
     release = release_of(run, UNCOCK)
     wrist = GOLFER_COORDINATES.index("wrist_cock")
     before = run.time_s <= run.impact_time_s
@@ -103,8 +94,8 @@ def test_the_uncocking_release_is_where_the_wrist_starts_uncocking_for_good():
 
 
 def test_the_top_mapping_puts_the_candidates_shaft_at_its_own_static_shape():
-    heavy = with_head_mass(_document(), 10.0)
-    result = forward_counterfactual(_baseline("mujoco"), heavy)
+    heavy = with_head_mass(example_document(), 10.0)
+    result = forward_counterfactual(example_case("mujoco"), heavy)
     golfer = slice(0, len(GOLFER_COORDINATES))
     np.testing.assert_array_equal(result.candidate.positions[0, golfer],
                                   result.baseline.positions[0, golfer])
@@ -116,20 +107,19 @@ def test_the_top_mapping_puts_the_candidates_shaft_at_its_own_static_shape():
 
 
 def test_the_uncocking_mapping_carries_the_shaft_over_and_refuses_another_segment_count():
-    heavy = with_head_mass(_document(), 10.0)
-    baseline = _baseline("mujoco")
+    heavy = with_head_mass(example_document(), 10.0)
+    baseline = example_case("mujoco")
     result = forward_counterfactual(baseline, heavy, UNCOCK)
     k = result.release.index
     np.testing.assert_array_equal(result.candidate.positions[0], baseline.run.positions[k])
     np.testing.assert_array_equal(result.candidate.velocities[0], baseline.run.velocities[k])
     assert result.candidate.time_s[0] == baseline.run.time_s[k]
-    from dataclasses import replace
     with pytest.raises(ModelError, match="coordinates"):
         forward_counterfactual(replace(baseline, segments=8), heavy, UNCOCK)
 
 
 def test_the_output_names_the_construction_and_its_declared_choices():
-    data = forward_counterfactual(_baseline("mujoco"), with_head_mass(_document(), 10.0)
+    data = forward_counterfactual(example_case("mujoco"), with_head_mass(example_document(), 10.0)
                                   ).to_json()
     assert data["construction"] == "forward twist counterfactual"
     assert "not a ZTCF" in data["construction_definition"]

@@ -169,8 +169,11 @@ def test_bad_options_are_usage_errors(args, phrase):
     assert phrase in result.stderr and "Traceback" not in result.stderr
 
 
-def test_a_time_outside_the_downswing_is_an_input_error():
+@pytest.mark.parametrize("construction, option", [("pointwise", "--at-s"),
+                                                   ("branched", "--branch-s")])
+def test_a_time_outside_the_downswing_is_a_usage_error(construction, option):
     require_module("mujoco")
-    result = _cli("ztcf", EXAMPLE, "--construction", "pointwise", "--at-s", "3", *FAST)
-    assert result.returncode == 1 and "within the downswing" in result.stderr
+    result = _cli("ztcf", EXAMPLE, "--construction", construction, option, "3", *FAST)
+    assert result.returncode == 2 and f"{option}: the time must be within the downswing" \
+        in result.stderr
     assert "Traceback" not in result.stderr

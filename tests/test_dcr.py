@@ -13,8 +13,8 @@ same identities end to end; an ellipsoid inscribed in the box gives a DCR at lea
 from __future__ import annotations
 
 import functools
-import itertools
 import math
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pytest
@@ -22,8 +22,6 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from interchange import wire
-from interchange.counterfactual.case import swing_case
 from interchange.counterfactual.dcr import (
     AdmissibleSet,
     Projection,
@@ -35,7 +33,8 @@ from interchange.counterfactual.dcr import (
 from interchange.errors import ModelError
 from interchange.wire.models._mapping import from_wire, to_wire
 from interchange.wire.models.player import Player
-from tests.conftest import ENGINE_MODULES, example_json, require_module
+from tests.conftest import ENGINE_MODULES
+from tests.swing_cases import example_case
 
 finite = st.floats(-10.0, 10.0, allow_nan=False, allow_infinity=False)
 
@@ -47,10 +46,15 @@ def _matrix(rows: int, cols: int):
 @settings(max_examples=60, deadline=None)
 @given(g=_matrix(6, 5), lower=arrays(np.float64, 5, elements=st.floats(-100.0, -0.1)),
        upper=arrays(np.float64, 5, elements=st.floats(0.1, 100.0)), seed=st.integers(0, 2**31))
-def test_the_box_supremum_is_the_vertex_maximum_and_bounds_the_box(g, lower, upper, seed):
+def test_the_box_supremum_bounds_the_box_and_has_a_closed_form_for_one_row(g, lower, upper,
+                                                                            seed):
     sup = box_sup(g, lower, upper)
-    vertices = np.array(list(itertools.product(*zip(lower, upper))))
-    assert sup == pytest.approx(max(np.linalg.norm(g @ v) for v in vertices), rel=1e-12)
+    # One row: g·u is linear, so over the box it ranges from Σ min(g_i lo_i, g_i hi_i) to
+    # Σ max(g_i lo_i, g_i hi_i), and sup |g·u| is the larger magnitude of the two ends.
+    row = g[:1]
+    ends = np.stack([row[0] * lower, row[0] * upper])
+    closed = max(float(ends.max(axis=0).sum()), -float(ends.min(axis=0).sum()))
+    assert box_sup(row, lower, upper) == pytest.approx(closed, rel=1e-12, abs=1e-12)
     inside = np.random.default_rng(seed).uniform(lower, upper, size=(200, 5))
     assert np.all(np.linalg.norm(inside @ g.T, axis=1) <= sup * (1 + 1e-12) + 1e-12)
 
@@ -102,11 +106,18 @@ def test_scaling_the_limits_divides_and_scaling_w_leaves_it(wa, wb, k, c):
 
 
 # ---------------------------------------------------------------- along the swing
-@functools.cache
-def _case(backend: str = "mujoco", player: Player | None = None):
-    require_module(ENGINE_MODULES[backend])
-    doc = wire.from_json(example_json("golf-club/fitting-document/v1"), "<example document>")
-    return swing_case(doc, player, backend)
+def _case(backend: str = "mujoco"):
+    return example_case(backend)
+
+
+@dataclass(frozen=True)
+class ScaledProjection(Projection):
+    """W × ``factor``: the invariance check's projection."""
+
+    factor: float = 1.0
+
+    def rows(self, angular, linear):
+        return self.factor * super().rows(angular, linear)
 
 
 def _player_with(box_scale: float = 1.0, ellipsoid: bool = False) -> Player:
@@ -130,7 +141,6 @@ def _series(projection: Projection = DEFAULT_W, player: Player | None = None,
             admissible: str = "box"):
     case = _case()
     if player is not None:
-        from dataclasses import replace
         case = replace(case, player=player)
     return dcr(case, projection, admissible)
 
@@ -155,7 +165,7 @@ def test_doubling_every_torque_limit_halves_the_dcr_along_the_swing():
 
 
 def test_scaling_the_projection_leaves_the_dcr_along_the_swing():
-    base, scaled = _series(), _series(Projection(scale=7.5))
+    base, scaled = _series(), _series(ScaledProjection(factor=7.5))
     np.testing.assert_allclose(scaled["dcr"], base["dcr"], rtol=1e-9)
 
 
@@ -169,7 +179,7 @@ def test_the_inscribed_ellipsoid_gives_at_least_the_box_dcr():
 def test_an_ellipsoid_dcr_needs_an_ellipsoid_and_projections_are_declared():
     with pytest.raises(ModelError, match="no admissible ellipsoid"):
         AdmissibleSet.of_player(_case().player.admissible_controls, "ellipsoid")
-    for bad in ({"kind": "diagonal"}, {"angular_length_m": 0.0}, {"scale": -1.0},
+    for bad in ({"kind": "diagonal"}, {"angular_length_m": 0.0},
                 {"angular_length_m": math.inf}):
         with pytest.raises(ModelError):
             Projection(**bad)

@@ -190,7 +190,8 @@ def test_swing_command_prints_the_delivery_and_writes_the_trajectory(tmp_path):
                 "face_angle_deg", "impact_location_face_mm", "dynamic_lie_deg",
                 "face_to_path_deg"):
         assert key in delivery
-    assert set(delivery["shaft_deflection"]) == {"lead_lag_mm", "droop_mm", "twist_deg"}
+    assert set(delivery["shaft_deflection"]) == {"lead_lag_mm", "droop_mm", "twist_deg",
+                                                 "lead_slope_deg"}
     assert delivery["face_to_path_deg"] == pytest.approx(
         delivery["face_angle_deg"] - delivery["club_path_deg"])
     trajectory = wire.load(out)

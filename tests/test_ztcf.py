@@ -19,22 +19,17 @@ import functools
 import numpy as np
 import pytest
 
-from interchange import wire
 from interchange.counterfactual import ztcf
 from interchange.counterfactual.affine import control_affine
-from interchange.counterfactual.case import swing_case
 from interchange.counterfactual.drift import state_at_impact
 from interchange.errors import ModelError
 from interchange.swing.rig import GOLFER_COORDINATES
 from interchange.swing.simulate import top_of_backswing_start
-from tests.conftest import example_json, require_module
+from tests.swing_cases import example_case
 
 
-@functools.cache
 def _case():
-    require_module("mujoco")
-    doc = wire.from_json(example_json("golf-club/fitting-document/v1"), "<example document>")
-    return swing_case(doc)
+    return example_case("mujoco")
 
 
 @functools.cache
@@ -48,6 +43,19 @@ def _independent_drift(q, v):
         return control_affine(plant.tree_plant, q, v, GOLFER_COORDINATES).drift_rad_s2
     finally:
         plant.tree_plant.close()
+
+
+def test_the_state_at_impact_is_interpolated_between_the_bracketing_samples():
+    run = _case().run
+    q, v = state_at_impact(run)
+    i = int(np.flatnonzero(run.time_s < run.impact_time_s)[-1])
+    w = (run.impact_time_s - run.time_s[i]) / (run.time_s[i + 1] - run.time_s[i])
+    assert 0.0 < w < 1.0
+    np.testing.assert_allclose(q, run.positions[i] + w * (run.positions[i + 1] - run.positions[i]),
+                               rtol=0, atol=1e-14)
+    np.testing.assert_allclose(v, run.velocities[i] + w * (run.velocities[i + 1]
+                                                          - run.velocities[i]), rtol=1e-14,
+                               atol=1e-12)
 
 
 def test_pointwise_ztcf_is_the_drift_at_the_state():
@@ -129,9 +137,20 @@ def test_zvcf_is_the_drift_at_zero_velocity():
     np.testing.assert_array_equal(zv["drift_acceleration_rad_s2"][-1],
                                   _independent_drift(q, np.zeros_like(q)))
     # At impact the velocity-product terms dominate: the two differ by far more than either.
-    a, b = zv["head_cg_linear_acceleration_m_s2"][-1], series[
-        "head_cg_linear_acceleration_m_s2"][-1]
+    a, b = zv["drift_at_head_cg_linear_m_s2"][-1], series[
+        "drift_at_head_cg_linear_m_s2"][-1]
     assert np.linalg.norm(np.subtract(a, b)) > 0.5 * np.linalg.norm(b)
+
+
+def test_the_last_usable_states_before_impact():
+    """A branch needs a step before the horizon: asked at impact's doorstep it starts from the
+    sample before the last one before impact; a pointwise sample takes the last one."""
+    run = _case().run
+    last = int(np.flatnonzero(run.time_s < run.impact_time_s)[-1])
+    just_before = run.impact_time_s - 1e-9
+    assert ztcf.pointwise(_case(), just_before)["time_s"] == run.time_s[last]
+    branch = ztcf.branched(_case(), just_before)
+    assert branch["branch"]["sample"] == last - 1 and len(branch["time_s"]) == 2
 
 
 def test_a_time_outside_the_downswing_is_refused():

@@ -6,7 +6,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from pathlib import Path
 from typing import Any
 
 from interchange.atomic_io import atomic_write_bytes
@@ -36,18 +35,22 @@ def _check_common(args: argparse.Namespace) -> None:
             check_output_path(value, "-o" if option == "output" else "--plot")
     plot = getattr(args, "plot", None)
     if plot:
-        from interchange.counterfactual.plot import PLOT_SUFFIXES
-        if Path(plot).suffix.lower() not in PLOT_SUFFIXES:
-            raise UsageError(f"{plot}: --plot writes .png or .html")
+        from interchange.counterfactual.plot import check_plot_path
+        check_plot_path(plot)
 
 
 def _baseline(args: argparse.Namespace, document: str):
     from interchange.counterfactual.case import swing_case
+    from interchange.counterfactual.dcr import torque_limit_violations
+    from interchange.errors import DocumentError
     from interchange.swing.api import default_player, load_fitting_document, load_player
     from interchange.swing.simulate import SampleGridError, SwingOptions
 
     doc = load_fitting_document(document)
     player = load_player(args.player) if args.player else default_player()
+    problems = torque_limit_violations(player.admissible_controls)
+    if problems:
+        raise DocumentError(args.player or "<bundled default player>", problems)
     try:
         return swing_case(doc, player, args.backend, args.segments,
                               SwingOptions(sample_s=args.sample_ms / 1e3), document_name=document)
@@ -103,15 +106,18 @@ def cmd_counterfactual(args: argparse.Namespace) -> int:
     data = {**result.to_json(), "baseline_document": args.baseline,
             "candidate_document": args.candidate, "player": baseline.player.metadata.player_id,
             "segments": args.segments}
-    if args.plot:
-        _plot_counterfactual(args.plot, result)
+    panels = _counterfactual_panels(result) if args.plot else None
     _emit(data, args, _cf_text(data))
+    if panels is not None:
+        from interchange.counterfactual.plot import write_plot
+        write_plot(panels, "forward twist counterfactual: the baseline's torques held, the club "
+                           "changed", args.plot)
     return 0
 
 
-def _plot_counterfactual(path: str, result) -> None:
+def _counterfactual_panels(result) -> list:
     from interchange.counterfactual.dcr import dcr
-    from interchange.counterfactual.plot import Panel, Trace, swing_panels, write_plot
+    from interchange.counterfactual.plot import Panel, Trace, swing_panels
     from interchange.counterfactual.ztcf import trajectory_series
 
     sides = [("baseline", result.baseline_case), ("candidate", result.candidate_case)]
@@ -124,20 +130,19 @@ def _plot_counterfactual(path: str, result) -> None:
         traces.append(Trace(f"{label} DCR", series["time_s"], series["dcr"],
                             label == "candidate"))
     panels.append(Panel("DCR (head CG spatial acceleration, box U)", "1", traces))
-    write_plot(panels, "forward twist counterfactual: the baseline's torques held, the club "
-                       "changed", path)
+    return panels
 
 
 # ---------------------------------------------------------------- ztcf / zvcf
 def _series_text(data: dict[str, Any]) -> str:
     c = data["construction"]
     lines = [_head(data, f"{c} ({data['construction_definition']})").rstrip("\n")]
-    if c in ("pointwise",):
-        lin = data["head_cg_linear_acceleration_m_s2"]
+    if c == "pointwise":
+        lin = data["drift_at_head_cg_linear_m_s2"]
         lines.append(f"  at {data['time_s'] * 1e3:.2f} ms ({data['state']}): head CG J a_d = "
                      f"[{lin[0]:+.1f}, {lin[1]:+.1f}, {lin[2]:+.1f}] m/s^2")
     elif c in ("stitched", "zvcf"):
-        norms = data["head_cg_linear_acceleration_norm_m_s2"]
+        norms = data["drift_at_head_cg_linear_norm_m_s2"]
         k = max(range(len(norms)), key=norms.__getitem__)
         lines.append(f"  {len(norms)} samples; |J a_d| of the head CG at impact "
                      f"{norms[-1]:.1f} m/s^2, largest {norms[k]:.1f} m/s^2 at "
@@ -163,17 +168,22 @@ def cmd_ztcf(args: argparse.Namespace) -> int:
         raise UsageError("--plot draws trajectories: use it with --construction forward or "
                          "branched")
     baseline = _baseline(args, args.document)
-    if args.construction == ztcf.POINTWISE:
-        data = ztcf.pointwise(baseline, args.at_s)
-    elif args.construction == ztcf.STITCHED:
-        data = ztcf.stitched(baseline, args.stride)
-    elif args.construction == ztcf.FORWARD:
-        data = ztcf.forward(baseline)
-    else:
-        branch_s = args.branch_s
-        if branch_s is None:
-            branch_s = release_of(baseline.run, UNCOCK).time_s
-        data = ztcf.branched(baseline, branch_s)
+    try:
+        if args.construction == ztcf.POINTWISE:
+            data = ztcf.pointwise(baseline, args.at_s)
+        elif args.construction == ztcf.STITCHED:
+            data = ztcf.stitched(baseline, args.stride)
+        elif args.construction == ztcf.FORWARD:
+            data = ztcf.forward(baseline)
+        else:
+            branch_s = args.branch_s
+            if branch_s is None:
+                branch_s = release_of(baseline.run, UNCOCK).time_s
+            data = ztcf.branched(baseline, branch_s)
+    except ztcf.OutsideDownswingError as exc:
+        option = "--at-s" if args.construction == ztcf.POINTWISE else "--branch-s"
+        raise UsageError(f"{option}: {exc}") from None
+    _emit(data, args, _series_text(data))
     if args.plot:
         from interchange.counterfactual.plot import swing_panels, write_plot
         achieved = ztcf.trajectory_series(baseline.run)
@@ -181,7 +191,6 @@ def cmd_ztcf(args: argparse.Namespace) -> int:
                                (f"ZTCF {args.construction} (u = 0)", data, True)],
                               [("impact", baseline.run.impact_time_s)])
         write_plot(panels, f"ZTCF, {args.construction} construction", args.plot)
-    _emit(data, args, _series_text(data))
     return 0
 
 
@@ -207,6 +216,13 @@ def cmd_dcr(args: argparse.Namespace) -> int:
     projection = Projection(args.projection, args.angular_length_mm / 1e3)
     baseline = _baseline(args, args.document)
     data = dcr(baseline, projection, args.admissible, args.epsilon, args.stride)
+    s = data["summary"]
+    text = (_head(data, "drift-control ratio") +
+            f"  W: {data['projection']['definition']}; U: the player's {args.admissible}; "
+            f"epsilon {data['epsilon']:g}\n"
+            f"  DCR at impact {s['at_impact']:.3f}, maximum {s['maximum']:.3f} at "
+            f"{s['time_of_maximum_s'] * 1e3:.1f} ms ({len(data['dcr'])} samples)\n")
+    _emit(data, args, text)
     if args.plot:
         from interchange.counterfactual.plot import Panel, Trace, swing_panels, write_plot
         from interchange.counterfactual.ztcf import trajectory_series
@@ -215,11 +231,4 @@ def cmd_dcr(args: argparse.Namespace) -> int:
         panels.append(Panel(f"DCR ({args.projection} W, {args.admissible} U)", "1",
                             [Trace("DCR", data["time_s"], data["dcr"])]))
         write_plot(panels, "drift-control ratio", args.plot)
-    s = data["summary"]
-    text = (_head(data, "drift-control ratio") +
-            f"  W: {data['projection']['definition']}; U: the player's {args.admissible}; "
-            f"epsilon {data['epsilon']:g}\n"
-            f"  DCR at impact {s['at_impact']:.3f}, maximum {s['maximum']:.3f} at "
-            f"{s['time_of_maximum_s'] * 1e3:.1f} ms ({len(data['dcr'])} samples)\n")
-    _emit(data, args, text)
     return 0

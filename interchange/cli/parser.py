@@ -36,8 +36,10 @@ def _add_club_options(p: argparse.ArgumentParser) -> None:
                    help=f"shaft segments of the lumped model (default {DEFAULT_SEGMENTS})")
 
 
-def _add_swing_case(p: argparse.ArgumentParser, stride: bool = True) -> None:
-    """The options of a swing every counterfactual command starts from."""
+def _add_swing_case(p: argparse.ArgumentParser, stride: bool = True,
+                    output_help: str = "write the result as JSON here") -> None:
+    """The options of a swing: ``interchange swing``'s, and those of the swing every
+    counterfactual command starts from."""
     p.add_argument("--player", metavar="P", help="player document (swing-sim/player/v1; "
                                                  "default: the bundled default player)")
     p.add_argument("--backend", default="mujoco", metavar="B",
@@ -50,7 +52,7 @@ def _add_swing_case(p: argparse.ArgumentParser, stride: bool = True) -> None:
         p.add_argument("--stride", type=int, default=5, metavar="K",
                        help="evaluate every K-th sample, and the state at impact (default: 5, "
                             "1 ms at the default 0.2 ms)")
-    p.add_argument("-o", "--output", metavar="FILE", help="write the result as JSON here")
+    p.add_argument("-o", "--output", metavar="FILE", help=output_help)
     _add_format(p)
 
 
@@ -254,18 +256,10 @@ def build_parser() -> argparse.ArgumentParser:
                                    "writes the trajectory (delivery-trajectory v1, t = 0 at "
                                    "impact) with -o.")
     p.add_argument("document", metavar="DOC")
-    p.add_argument("--player", metavar="P", help="player document (swing-sim/player/v1)")
-    p.add_argument("--backend", default="mujoco", metavar="B",
-                   help="engine backend (default: mujoco; 'interchange backends' lists them)")
-    p.add_argument("--segments", type=int, default=SWING_SEGMENTS, metavar="N",
-                   help=f"flexible shaft segments (default: {SWING_SEGMENTS})")
-    p.add_argument("--sample-ms", type=float, default=0.2, metavar="MS",
-                   help="sample and control interval, ms (default: 0.2)")
     p.add_argument("--horizon-s", type=float, default=None, metavar="T",
                    help="fixed-horizon variant: report the delivery at T s from the top "
                         "instead of at impact (labelled 'fixed_horizon')")
-    p.add_argument("-o", "--output", metavar="FILE", help="write the trajectory here")
-    _add_format(p)
+    _add_swing_case(p, stride=False, output_help="write the trajectory here")
     p.set_defaults(handler=swing_commands.cmd_swing)
 
     _add_counterfactual_commands(sub)

@@ -35,11 +35,12 @@ import numpy as np
 from interchange.counterfactual.case import SwingCase
 from interchange.counterfactual.drift import DriftSample, drift_along
 from interchange.counterfactual.ztcf import DEFAULT_STRIDE
-from interchange.errors import ModelError
+from interchange.errors import DocumentError, ModelError, Violation
 from interchange.swing.rig import GOLFER_COORDINATES
 from interchange.wire.models.player import AdmissibleControls
 
 __all__ = ["Projection", "AdmissibleSet", "box_sup", "ellipsoid_sup", "dcr_value", "dcr",
+           "torque_limit_violations",
            "DEFAULT_ANGULAR_LENGTH_M", "DEFAULT_EPSILON", "PROJECTIONS", "SETS"]
 
 DEFAULT_ANGULAR_LENGTH_M = 0.05
@@ -48,21 +49,34 @@ PROJECTIONS = ("spatial", "linear", "angular")
 SETS = ("box", "ellipsoid")
 
 
+def torque_limit_violations(admissible: AdmissibleControls) -> list[Violation]:
+    """Every box limit that is not positive in magnitude (``min_nm < 0 < max_nm`` fails): the
+    counterfactuals need U to contain u = 0, the zero-torque counterfactual's input, with room
+    on both sides (the player format itself only asks ``min_nm < max_nm``)."""
+    out = []
+    for name, box in admissible.box.by_name().items():
+        base = f"/admissible_controls/box/{name}"
+        if not box.min_nm < 0.0:
+            out.append(Violation(f"{base}/min_nm", "must be < 0 N·m (a torque limit positive in "
+                                 "magnitude: U must contain u = 0)", box.min_nm))
+        if not box.max_nm > 0.0:
+            out.append(Violation(f"{base}/max_nm", "must be > 0 N·m (a torque limit positive in "
+                                 "magnitude: U must contain u = 0)", box.max_nm))
+    return out
+
+
 @dataclass(frozen=True)
 class Projection:
     """W: which rows of the head CG's accelerations, and ℓ for the spatial one."""
 
     kind: str = "spatial"
     angular_length_m: float = DEFAULT_ANGULAR_LENGTH_M
-    scale: float = 1.0  # a positive factor on W (the invariance checks use it)
 
     def __post_init__(self) -> None:
         if self.kind not in PROJECTIONS:
             raise ModelError(f"projection must be one of {', '.join(PROJECTIONS)}")
         if not (math.isfinite(self.angular_length_m) and self.angular_length_m > 0):
             raise ModelError("the projection's angular length must be finite and > 0 m")
-        if not (math.isfinite(self.scale) and self.scale > 0):
-            raise ModelError("the projection's scale must be finite and > 0")
 
     def rows(self, angular: np.ndarray, linear: np.ndarray) -> np.ndarray:
         """W applied to the (angular, linear) head accelerations (3 or 3 × k each)."""
@@ -72,7 +86,7 @@ class Projection:
             out = angular
         else:
             out = np.concatenate([self.angular_length_m * angular, linear], axis=0)
-        return self.scale * np.asarray(out, float)
+        return np.asarray(out, float)
 
     def to_json(self) -> dict[str, Any]:
         text = {"spatial": "the head CG's spatial acceleration [l * angular; linear], m/s^2",
@@ -81,8 +95,6 @@ class Projection:
         out: dict[str, Any] = {"kind": self.kind, "definition": text}
         if self.kind == "spatial":
             out["angular_length_m"] = self.angular_length_m
-        if self.scale != 1.0:
-            out["scale"] = self.scale
         return out
 
 
@@ -94,27 +106,32 @@ class AdmissibleSet:
     lower: np.ndarray | None = None
     upper: np.ndarray | None = None
     centre: np.ndarray | None = None
-    shape: np.ndarray | None = None
+    #: L with L Lᵀ = P (the ellipsoid's shape).
+    factor: np.ndarray | None = None
 
     @classmethod
     def of_player(cls, admissible: AdmissibleControls, kind: str = "box") -> AdmissibleSet:
         if kind == "box":
-            lower, upper = admissible.box.bounds()  # min_nm < 0 < max_nm (the schema's)
+            problems = torque_limit_violations(admissible)
+            if problems:
+                raise DocumentError("<player>", problems)
+            lower, upper = admissible.box.bounds()
             return cls("box", lower=lower, upper=upper)
         if kind == "ellipsoid":
             if admissible.ellipsoid is None:
                 raise ModelError("the player document has no admissible ellipsoid "
                                  "(/admissible_controls/ellipsoid)")
             e = admissible.ellipsoid
-            return cls("ellipsoid", centre=np.array(e.centre_nm, float), shape=e.matrix())
+            shape = e.matrix()
+            return cls("ellipsoid", centre=np.array(e.centre_nm, float),
+                       factor=np.linalg.cholesky(0.5 * (shape + shape.T)))
         raise ModelError(f"the admissible set must be one of {', '.join(SETS)}")
 
     def sup_norm(self, g: np.ndarray) -> float:
         """sup over U of ‖G u‖₂."""
         if self.kind == "box":
             return box_sup(g, self.lower, self.upper)
-        factor = np.linalg.cholesky(0.5 * (self.shape + self.shape.T))
-        return ellipsoid_sup(g @ self.centre, g @ factor)
+        return ellipsoid_sup(g @ self.centre, g @ self.factor)
 
     def to_json(self) -> dict[str, Any]:
         if self.kind == "box":
@@ -127,6 +144,8 @@ class AdmissibleSet:
 
 def box_sup(g: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> float:
     """max over the box's vertices of ‖G u‖₂ (a convex function's supremum over a box)."""
+    if not np.isfinite(g).all():
+        raise ModelError("the box supremum needs a finite G")
     vertices = np.array(list(itertools.product(*zip(lower, upper))), float)
     return float(np.linalg.norm(vertices @ np.asarray(g, float).T, axis=1).max())
 
@@ -137,15 +156,19 @@ def ellipsoid_sup(a: np.ndarray, g: np.ndarray, tolerance: float = 1e-13) -> flo
     of ‖z(λ)‖ = 1 (decreasing in λ); in the hard case (Gᵀa ⟂ the top eigenvectors) λ = λ_max
     and z is completed along them."""
     a, g = np.asarray(a, float), np.asarray(g, float)
+    if not (np.isfinite(a).all() and np.isfinite(g).all()):
+        raise ModelError("the ellipsoid supremum needs finite a and G")
+    size = max(float(np.abs(a).max(initial=0.0)), float(np.abs(g).max(initial=0.0)))
+    if size == 0.0:
+        return 0.0
+    if not 0.5 <= size <= 2.0:  # the supremum is homogeneous in (a, G): solve it at unit size
+        return size * ellipsoid_sup(a / size, g / size, tolerance)
     h = g.T @ g
     b = g.T @ a
     mu, vectors = np.linalg.eigh(h)
     beta = vectors.T @ b
     top = mu[-1]
     scale = max(top, float(np.abs(beta).max(initial=0.0)), 1e-300)
-
-    def norm2(lam: float) -> float:
-        return float(np.sum((beta / (lam - mu)) ** 2))
 
     near_top = np.abs(mu - top) <= 1e-12 * scale
     rest = ~near_top
@@ -156,18 +179,21 @@ def ellipsoid_sup(a: np.ndarray, g: np.ndarray, tolerance: float = 1e-13) -> flo
         z_hat = partial
         z_hat[np.flatnonzero(near_top)[0]] = math.sqrt(1.0 - float(partial @ partial))
         return float(np.linalg.norm(a + g @ (vectors @ z_hat)))
-    lo, hi = top, top + float(np.linalg.norm(beta))  # ‖z(hi)‖ ≤ 1 < ‖z(λ → top⁺)‖
-    for _ in range(200):
+    # Bisect on t = λ − λ_max ∈ (0, ‖β‖], to a tolerance relative to t itself: near the hard
+    # case t is tiny beside λ_max, and z's top component is β_top / t.
+    # hi ≥ ‖β‖ (without squaring β, which can underflow): ‖z(top + hi)‖ ≤ 1 < ‖z(top + 0⁺)‖.
+    lo, hi = 0.0, math.sqrt(len(beta)) * float(np.abs(beta).max())
+    gaps = top - mu
+    for _ in range(400):
         mid = 0.5 * (lo + hi)
-        if norm2(mid) > 1.0:
+        if float(np.sum((beta / (mid + gaps)) ** 2)) > 1.0:
             lo = mid
         else:
             hi = mid
         if hi - lo <= tolerance * hi:
             break
-    lam = hi
-    z = vectors @ (beta / (lam - mu))
-    z /= max(1.0, float(np.linalg.norm(z)))
+    z = vectors @ (beta / (hi + gaps))
+    z /= float(np.linalg.norm(z))  # the maximiser is on the sphere
     return float(np.linalg.norm(a + g @ z))
 
 
@@ -212,8 +238,8 @@ def dcr(baseline: SwingCase, projection: Projection | None = None, admissible: s
 
 def _ratio(sample: DriftSample, projection: Projection, u_set: AdmissibleSet, epsilon: float,
            controls, dt: float) -> tuple[float, float, float, float | None]:
-    wa = projection.rows(sample.drift_angular, sample.drift_linear)
-    wb = projection.rows(sample.input_angular, sample.input_linear)
+    wa = projection.rows(sample.drift_angular_rad_s2, sample.drift_linear_m_s2)
+    wb = projection.rows(sample.input_angular_rad_s2_per_nm, sample.input_linear_m_s2_per_nm)
     value, sup = dcr_value(wa, wb, u_set, epsilon)
     # The torque held over the interval that starts at this sample (midpoint hold).
     u = controls.values(sample.time_s + 0.5 * dt)

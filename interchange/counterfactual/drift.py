@@ -32,10 +32,10 @@ class DriftSample:
     positions: np.ndarray
     velocities: np.ndarray
     affine: ControlAffine
-    drift_angular: np.ndarray
-    drift_linear: np.ndarray
-    input_angular: np.ndarray
-    input_linear: np.ndarray
+    drift_angular_rad_s2: np.ndarray
+    drift_linear_m_s2: np.ndarray
+    input_angular_rad_s2_per_nm: np.ndarray
+    input_linear_m_s2_per_nm: np.ndarray
 
 
 def state_at_impact(run: SwingRun) -> tuple[np.ndarray, np.ndarray]:

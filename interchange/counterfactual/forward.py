@@ -15,7 +15,8 @@ Declared choices (reported in every output, docs/counterfactual.md):
   held there, at rest — the same definition that gives the baseline's start, so the mapping of
   a club onto itself is the identity. At ``uncock`` the shaft's spring angles and rates are
   carried over segment by segment: both clubs have the same number of segments, each spanning
-  the same fraction of its shaft's length, so this carries the deflection by arc-length fraction.
+  the same fraction of its shaft's flexible span (from the grip's end to the tip), so this
+  carries the deflection by arc-length fraction of that span.
 * **impact** t_impact: the ball-contact event of each run (``interchange swing``), so a
   candidate's impact time is its own; Δ impact time is reported.
 * **the baseline side**: with release at the top it is the achieved baseline swing; with a
@@ -80,6 +81,9 @@ def release_of(run: SwingRun, event: str = TOP) -> Release:
     sense = math.copysign(1.0, float(angle[-1] - angle[0]))
     holding = np.flatnonzero(sense * rate <= 0.0)
     index = int(holding[-1]) + 1 if holding.size else 0
+    if index == 0:
+        raise AnalysisError("the wrist uncocks from the top of the backswing on: the 'uncock' "
+                            "release would be the top (use release 'top')")
     if index >= len(angle) - 1:
         raise AnalysisError("the wrist does not uncock before impact: no 'uncock' release")
     return Release(UNCOCK, index, float(run.time_s[index]))
@@ -93,8 +97,9 @@ def state_mapping(event: str) -> dict[str, str]:
                  "held at the top, at rest (the baseline's start by the same definition)")
     else:
         shaft = ("the shaft's spring angles and rates carried over segment by segment (same "
-                 "segment count, each segment the same fraction of its shaft's length: the "
-                 "deflection carried by arc-length fraction)")
+                 "segment count, each segment the same fraction of its shaft's flexible span "
+                 "from the grip's end to the tip: the deflection carried by arc-length "
+                 "fraction of that span)")
     return {"golfer": golfer, "shaft": shaft}
 
 
@@ -112,14 +117,6 @@ def _carried_start(baseline: SwingRun, release: Release):
 def _twist(omega: np.ndarray, v: np.ndarray) -> dict[str, list[float]]:
     return {"angular_velocity_rad_s": [float(x) for x in omega],
             "linear_velocity_m_s": [float(x) for x in v]}
-
-
-def _deflection_json(run: SwingRun) -> dict[str, float]:
-    """The shaft at impact: lead/lag, droop, twist and the tip's lead slope (the loft the lead
-    bend adds)."""
-    lead, droop, twist = (float(x) for x in run.deflection_at_impact)
-    return {"lead_lag_mm": lead * 1e3, "droop_mm": droop * 1e3, "twist_deg": math.degrees(twist),
-            "lead_slope_deg": math.degrees(run.lead_slope_at_impact_rad)}
 
 
 def delivery_delta(candidate: dict[str, Any], baseline: dict[str, Any]) -> dict[str, Any]:
@@ -187,11 +184,10 @@ class ForwardCounterfactual:
             "delta_twist_face": _twist(*self.delta_twist_face()),
             "delta_delivery": self.delta_delivery(),
             "delta_impact_time_s": c.impact_time_s - b.impact_time_s,
-            "delta_shaft_deflection": {
-                key: value - _deflection_json(b)[key]
-                for key, value in _deflection_json(c).items()},
-            "baseline": {**b.to_json(), "shaft_deflection": _deflection_json(b)},
-            "candidate": {**c.to_json(), "shaft_deflection": _deflection_json(c)},
+            "delta_shaft_deflection": delivery_delta(c.to_json()["delivery"]["shaft_deflection"],
+                                                     b.to_json()["delivery"]["shaft_deflection"]),
+            "baseline": b.to_json(),
+            "candidate": c.to_json(),
             "baseline_restart": restart,
             "backend": b.backend, "engine_version": b.version,
         }

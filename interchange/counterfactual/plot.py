@@ -20,7 +20,7 @@ import numpy as np
 from interchange.atomic_io import atomic_write_bytes
 from interchange.errors import UsageError
 
-__all__ = ["Trace", "Panel", "write_plot", "swing_panels", "PLOT_SUFFIXES"]
+__all__ = ["Trace", "Panel", "write_plot", "swing_panels", "check_plot_path", "PLOT_SUFFIXES"]
 
 PLOT_SUFFIXES = (".png", ".html")
 _COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e")
@@ -57,14 +57,25 @@ def swing_panels(series: Sequence[tuple[str, dict, bool]],
             for title, unit, key in rows]
 
 
+def check_plot_path(path: str | Path) -> str:
+    """The plot's format ('.png' or '.html') from ``path``'s suffix, its library importable:
+    a :class:`UsageError` otherwise, before any work is done."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in PLOT_SUFFIXES:
+        raise UsageError(f"{path}: --plot writes .png or .html (got {suffix or 'no suffix'!r})")
+    library = "matplotlib" if suffix == ".png" else "plotly"
+    try:
+        __import__(library)
+    except ImportError as exc:
+        raise _missing(library, exc) from None
+    return suffix
+
+
 def write_plot(panels: Sequence[Panel], title: str, path: str | Path) -> Path:
     """Write the panels to ``path``: PNG or HTML by its suffix (atomically)."""
-    target = Path(path)
-    suffix = target.suffix.lower()
-    if suffix not in PLOT_SUFFIXES:
-        raise UsageError(f"{target}: --plot writes .png or .html (got {suffix or 'no suffix'!r})")
+    suffix = check_plot_path(path)
     data = _png(panels, title) if suffix == ".png" else _html(panels, title)
-    return atomic_write_bytes(target, data)
+    return atomic_write_bytes(Path(path), data)
 
 
 def _missing(what: str, exc: ImportError) -> UsageError:
@@ -87,8 +98,9 @@ def _png(panels: Sequence[Panel], title: str) -> bytes:
                 ax.plot(trace.time_s, trace.values, label=trace.label,
                         color=_COLOURS[i % len(_COLOURS)], linestyle="--" if trace.dashed else "-",
                         linewidth=1.2)
-            for i, (_label, t) in enumerate(panel.markers):
-                ax.axvline(t, color=_COLOURS[i % len(_COLOURS)], linewidth=0.6, linestyle=":")
+            for i, (label, t) in enumerate(panel.markers):
+                ax.axvline(t, color=_COLOURS[i % len(_COLOURS)], linewidth=0.6, linestyle=":",
+                           label=label)
             ax.set_ylabel(f"{panel.title}\n[{panel.unit}]", fontsize=8)
             ax.grid(True, linewidth=0.3)
             ax.legend(fontsize=7, loc="best")
@@ -121,9 +133,11 @@ def _html(panels: Sequence[Panel], title: str) -> bytes:
                 name=trace.label, legendgroup=trace.label, showlegend=row == 1,
                 line={"color": _COLOURS[i % len(_COLOURS)],
                       "dash": "dash" if trace.dashed else "solid"}), row=row, col=1)
-        for i, (_label, t) in enumerate(panel.markers):
+        for i, (label, t) in enumerate(panel.markers):
             figure.add_vline(x=float(t), line={"color": _COLOURS[i % len(_COLOURS)],
-                                               "dash": "dot", "width": 1}, row=row, col=1)
+                                               "dash": "dot", "width": 1}, row=row, col=1,
+                             annotation_text=label if row == 1 else None,
+                             annotation_position="top left")
     figure.update_layout(title=title, height=230 * len(panels) + 120, template="plotly_white")
     figure.update_xaxes(title_text="time from the top of the backswing [s]", row=len(panels),
                         col=1)

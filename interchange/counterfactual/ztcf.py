@@ -13,10 +13,10 @@ names its construction:
 ZVCF: a_d(q(t), 0), the acceleration with the velocities set to zero and u = 0 along the
 achieved positions: an acceleration, not a trajectory.
 
-The accelerations are generalised (rad/s², per coordinate) and, for the head, J a_d: the part
-of the head CG's acceleration the drift's generalised acceleration produces (angular rad/s²,
-linear m/s², world axes). The velocity-product term J̇ v, the same whatever u is, is not
-included (it is the head's acceleration at v̇ = 0).
+The accelerations are generalised (rad/s², per coordinate) and their image at the head,
+``drift_at_head_cg_*`` = J a_d: the part of the head CG's acceleration the drift's generalised
+acceleration produces (angular rad/s², linear m/s², world axes). It is not the head's
+acceleration: the velocity-product term J̇ v, the same whatever u is, is not included.
 """
 
 from __future__ import annotations
@@ -41,7 +41,8 @@ from interchange.swing.simulate import (
 
 __all__ = ["POINTWISE", "STITCHED", "FORWARD", "BRANCHED", "ZVCF", "CONSTRUCTIONS",
            "DEFINITION", "pointwise", "stitched", "forward", "branched", "zvcf",
-           "zero_controls", "DEFAULT_STRIDE", "ztcf_run", "trajectory_series"]
+           "zero_controls", "DEFAULT_STRIDE", "ztcf_run", "trajectory_series",
+           "OutsideDownswingError"]
 
 POINTWISE, STITCHED, FORWARD, BRANCHED, ZVCF = ("pointwise", "stitched", "forward", "branched",
                                                 "zvcf")
@@ -72,25 +73,29 @@ def _vector(x: np.ndarray) -> list[float]:
 def _sample_json(sample: DriftSample) -> dict[str, Any]:
     return {"time_s": sample.time_s,
             "drift_acceleration_rad_s2": _vector(sample.affine.drift_rad_s2),
-            "head_cg_angular_acceleration_rad_s2": _vector(sample.drift_angular),
-            "head_cg_linear_acceleration_m_s2": _vector(sample.drift_linear)}
+            "drift_at_head_cg_angular_rad_s2": _vector(sample.drift_angular_rad_s2),
+            "drift_at_head_cg_linear_m_s2": _vector(sample.drift_linear_m_s2)}
 
 
 def _series_json(samples: list[DriftSample]) -> dict[str, Any]:
     return {"time_s": [s.time_s for s in samples],
             "drift_acceleration_rad_s2": [_vector(s.affine.drift_rad_s2) for s in samples],
-            "head_cg_angular_acceleration_rad_s2": [_vector(s.drift_angular) for s in samples],
-            "head_cg_linear_acceleration_m_s2": [_vector(s.drift_linear) for s in samples],
-            "head_cg_linear_acceleration_norm_m_s2": [float(np.linalg.norm(s.drift_linear))
-                                                      for s in samples],
+            "drift_at_head_cg_angular_rad_s2": [_vector(s.drift_angular_rad_s2)
+                                                for s in samples],
+            "drift_at_head_cg_linear_m_s2": [_vector(s.drift_linear_m_s2) for s in samples],
+            "drift_at_head_cg_linear_norm_m_s2": [float(np.linalg.norm(s.drift_linear_m_s2))
+                                                  for s in samples],
             "last_sample": "the state at impact (interpolated)"}
 
 
 def _header(baseline: SwingCase, construction: str) -> dict[str, Any]:
     return {"construction": construction, "construction_definition": DEFINITION[construction],
             **baseline.header(), "coordinates": baseline.coordinate_names(),
-            "frame": "world W of docs/conventions.md; head accelerations are J a_d (J̇v "
-                     "excluded)"}
+            "frame": "world W of docs/conventions.md",
+            "drift_at_head_cg": "J a_d, J the head CG frame's Jacobian: the part of the head "
+                                "CG's acceleration the drift's generalised acceleration "
+                                "produces; the velocity-product term J'v, the same for every "
+                                "u, is not included"}
 
 
 def pointwise(baseline: SwingCase, at_s: float | None = None) -> dict[str, Any]:
@@ -120,11 +125,19 @@ def zvcf(baseline: SwingCase, stride: int = DEFAULT_STRIDE) -> dict[str, Any]:
     return {**_header(baseline, ZVCF), "stride_samples": stride, **_series_json(samples)}
 
 
-def _sample_index(run: SwingRun, at_s: float) -> int:
-    if not (math.isfinite(at_s) and run.time_s[0] <= at_s < run.impact_time_s):
-        raise ModelError(f"the time must be within the downswing, [{run.time_s[0]:g}, "
-                         f"{run.impact_time_s:.6g}) s (got {at_s:g})")
-    return int(np.argmin(np.abs(run.time_s - at_s)))
+class OutsideDownswingError(ModelError):
+    """A requested time is not a state of the downswing the construction can use."""
+
+
+def _sample_index(run: SwingRun, at_s: float, steps_after: int = 0) -> int:
+    """The sample nearest ``at_s`` among those before impact that leave ``steps_after``
+    samples before it (a branch needs at least one step to the horizon)."""
+    last = int(np.searchsorted(run.time_s, run.impact_time_s - 1e-12)) - 1 - steps_after
+    if not (math.isfinite(at_s) and last >= 0 and run.time_s[0] <= at_s < run.impact_time_s):
+        raise OutsideDownswingError(f"the time must be within the downswing, "
+                                    f"[{run.time_s[0]:g}, {run.impact_time_s:.6g}) s "
+                                    f"(got {at_s:g})")
+    return min(int(np.argmin(np.abs(run.time_s - at_s))), last)
 
 
 def ztcf_run(baseline: SwingCase, start) -> SwingRun:
@@ -165,7 +178,7 @@ def branched(baseline: SwingCase, branch_s: float) -> dict[str, Any]:
     """u = 0 from the achieved state at ``branch_s`` (the nearest sample), beside the achieved
     future."""
     achieved = baseline.run
-    k = _sample_index(achieved, branch_s)
+    k = _sample_index(achieved, branch_s, steps_after=1)
     start = SwingStart(k, achieved.positions[k].copy(), achieved.velocities[k].copy())
     run = ztcf_run(baseline, start)
     rows = slice(k, k + len(run.time_s))

@@ -212,9 +212,10 @@ class SwingRun:
     def to_json(self) -> dict[str, Any]:
         lead, droop, twist = (float(x) for x in self.deflection_at_impact)
         return {"delivery": {**self.delivery.to_json(),
-                             "shaft_deflection": {"lead_lag_mm": lead * 1e3,
-                                                  "droop_mm": droop * 1e3,
-                                                  "twist_deg": math.degrees(twist)}},
+                             "shaft_deflection": {
+                                 "lead_lag_mm": lead * 1e3, "droop_mm": droop * 1e3,
+                                 "twist_deg": math.degrees(twist),
+                                 "lead_slope_deg": math.degrees(self.lead_slope_at_impact_rad)}},
                 "impact_time_s": self.impact_time_s, "impact": self.impact_kind,
                 "backend": self.backend, "engine_version": self.version,
                 "settings": self.settings.to_json(),

@@ -267,7 +267,11 @@ def player_rules(doc: dict[str, Any]) -> list[Violation]:
                                                         f"profile's kind is {kind!r}",
                                      profile[field]))
         out += _sampled_rules(profile, base) if kind == "sampled" else _pulse_rules(profile, base)
-    # The box's min_nm < 0 < max_nm is the schema's (exclusiveMaximum/Minimum 0), so min < max.
+    for name in JOINTS:
+        box = doc["admissible_controls"]["box"][name]
+        if not box["min_nm"] < box["max_nm"]:
+            out.append(Violation(f"/admissible_controls/box/{name}/min_nm",
+                                 f"must be < max_nm = {box['max_nm']} N·m", box["min_nm"]))
     ellipsoid = doc["admissible_controls"].get("ellipsoid")
     if ellipsoid is not None:
         out += _ellipsoid_rules(ellipsoid, "/admissible_controls/ellipsoid")

@@ -1,5 +1,8 @@
 """Control-affine access (interchange/counterfactual/affine.py): v̇ = a_d(x) + B_a(x) u.
 
+* On the rigid-club double pendulum (Lagrange's equations, engine-free) every engine's a_d and
+  B_a are the analytic accelerations (measured 2.7e-12 of the largest in PyBullet, 7e-15 in
+  the others).
 * The five engines' a_d and B_a at the same state of a swing agree (each from its own mass
   matrix and bias forces: MuJoCo's CRB and RNE, Drake's, DART's, PyBullet's by forward
   dynamics, OpenSim's inverse dynamics).
@@ -208,3 +211,57 @@ def test_integrating_the_drift_and_input_map_reproduces_the_engines_motion(backe
     travel = np.linalg.norm(reference[-1] - reference[0])
     assert travel > 0.2, "the head falls (or is driven) through 0.2 m at least"
     assert error < CG_TOLERANCE_M[backend], (error, travel)
+
+
+@pytest.mark.parametrize("backend", list(ENGINE_MODULES))
+def test_the_drift_and_input_map_are_lagranges_on_the_double_pendulum(backend):
+    """Engine-free: the golfer holding a rigid club under in-plane gravity is the double
+    pendulum of tests/test_swing_double_pendulum.py (Lagrange's equations, written there from
+    first principles). At a moving in-plane state, a_d is its acceleration with no torque and
+    each column of B_a its acceleration per N·m of one input, in the tree's coordinates
+    (θ̈_torso = θ̈_t, θ̈_shoulder = φ̈₁ − θ̈_t, θ̈_wrist = φ̈₂ − φ̈₁); the out-of-plane rows vanish."""
+    from interchange.backends.plant import TreePlant
+    from tests.test_swing_double_pendulum import (
+        IN_PLANE,
+        OUT_OF_PLANE,
+        DoublePendulum,
+        pendulum_tree,
+        swing_player,
+        to_absolute,
+    )
+
+    require_module(ENGINE_MODULES[backend])
+    player = swing_player()
+    engine = get_backend(backend)
+    tree = pendulum_tree(player)
+    plant = TreePlant(engine.build(tree, engine.default_settings))
+    q = np.zeros(len(GOLFER_COORDINATES))
+    v = np.zeros(len(GOLFER_COORDINATES))
+    q[IN_PLANE] = np.radians([-40.0, -50.0, -70.0])
+    v[IN_PLANE] = [3.0, 6.0, 12.0]
+    try:
+        affine = control_affine(plant, q, v, GOLFER_COORDINATES)
+    finally:
+        plant.close()
+    oracle = DoublePendulum.of(player)
+    y = to_absolute(q, v)
+
+    def coordinate_accelerations(torques: dict[str, float]) -> np.ndarray:
+        rates = oracle.rates(y, torques)
+        torso, phi1, phi2 = rates[3:6]
+        out = np.zeros(len(GOLFER_COORDINATES))
+        out[IN_PLANE] = [torso, phi1 - torso, phi2 - phi1]
+        return out
+    drift = coordinate_accelerations({})
+    scale = np.abs(drift).max()
+    np.testing.assert_allclose(affine.drift_rad_s2, drift, rtol=0, atol=1e-9 * scale)
+    for j, name in enumerate(GOLFER_COORDINATES):
+        per_nm = (coordinate_accelerations({name: 1.0}) - drift
+                  if name in ("torso_rotation", "shoulder_swing", "wrist_cock") else None)
+        if per_nm is not None:
+            np.testing.assert_allclose(affine.input_map[:, j], per_nm, rtol=0,
+                                       atol=1e-9 * np.abs(per_nm).max())
+        else:  # an out-of-plane input moves no in-plane coordinate at a planar state
+            assert np.abs(affine.input_map[IN_PLANE, j]).max() < 1e-9 * np.abs(
+                affine.input_map[:, j]).max()
+    assert np.abs(affine.drift_rad_s2[OUT_OF_PLANE]).max() < 1e-9 * scale

@@ -41,7 +41,7 @@ from interchange.swing.simulate import SwingPlant, SwingRun, SwingStart, top_of_
 from interchange.wire.models.fitting_document import FittingDocument
 
 __all__ = ["Release", "release_of", "RELEASE_EVENTS", "TOP", "UNCOCK", "ForwardCounterfactual",
-           "forward_counterfactual", "delivery_delta", "CONSTRUCTION", "state_mapping"]
+           "forward_counterfactual", "numeric_delta", "CONSTRUCTION", "state_mapping"]
 
 TOP, UNCOCK = "top", "uncock"
 RELEASE_EVENTS = (TOP, UNCOCK)
@@ -119,12 +119,13 @@ def _twist(omega: np.ndarray, v: np.ndarray) -> dict[str, list[float]]:
             "linear_velocity_m_s": [float(x) for x in v]}
 
 
-def delivery_delta(candidate: dict[str, Any], baseline: dict[str, Any]) -> dict[str, Any]:
-    """candidate − baseline for every number of two delivery JSON objects (nested alike)."""
+def numeric_delta(candidate: dict[str, Any], baseline: dict[str, Any]) -> dict[str, Any]:
+    """candidate − baseline for every number of two JSON objects nested alike (deliveries,
+    deflections)."""
     out: dict[str, Any] = {}
     for key, value in baseline.items():
         if isinstance(value, dict):
-            out[key] = delivery_delta(candidate[key], value)
+            out[key] = numeric_delta(candidate[key], value)
         else:
             out[key] = float(candidate[key]) - float(value)
     return out
@@ -159,14 +160,14 @@ class ForwardCounterfactual:
                 self.candidate.v_face_centre_at_impact - self.baseline.v_face_centre_at_impact)
 
     def delta_delivery(self) -> dict[str, Any]:
-        return delivery_delta(self.candidate.delivery.to_json(),
+        return numeric_delta(self.candidate.delivery.to_json(),
                               self.baseline.delivery.to_json())
 
     def to_json(self) -> dict[str, Any]:
         b, c = self.baseline, self.candidate
         restart = None
         if self.achieved is not b:
-            restart = {"delta_delivery": delivery_delta(b.delivery.to_json(),
+            restart = {"delta_delivery": numeric_delta(b.delivery.to_json(),
                                                         self.achieved.delivery.to_json()),
                        "delta_impact_time_s": b.impact_time_s - self.achieved.impact_time_s,
                        "meaning": "the baseline re-integrated from the release minus the "
@@ -184,7 +185,7 @@ class ForwardCounterfactual:
             "delta_twist_face": _twist(*self.delta_twist_face()),
             "delta_delivery": self.delta_delivery(),
             "delta_impact_time_s": c.impact_time_s - b.impact_time_s,
-            "delta_shaft_deflection": delivery_delta(c.to_json()["delivery"]["shaft_deflection"],
+            "delta_shaft_deflection": numeric_delta(c.to_json()["delivery"]["shaft_deflection"],
                                                      b.to_json()["delivery"]["shaft_deflection"]),
             "baseline": b.to_json(),
             "candidate": c.to_json(),

@@ -50,7 +50,7 @@ def swing_panels(series: Sequence[tuple[str, dict, bool]],
     rows = [("clubhead (CG) speed", "m/s", "head_cg_speed_mps"),
             ("lead/lag (+ lead)", "mm", "lead_lag_mm"),
             ("droop (+ toe up)", "mm", "droop_mm"),
-            ("twist", "deg", "twist_deg")]
+            ("twist (+ closing)", "deg", "twist_deg")]
     return [Panel(title, unit, [Trace(label, np.asarray(data["time_s"], float),
                                       np.asarray(data[key], float), dashed)
                                 for label, data, dashed in series], list(markers))

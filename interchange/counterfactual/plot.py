@@ -133,11 +133,16 @@ def _html(panels: Sequence[Panel], title: str) -> bytes:
                 name=trace.label, legendgroup=trace.label, showlegend=row == 1,
                 line={"color": _COLOURS[i % len(_COLOURS)],
                       "dash": "dash" if trace.dashed else "solid"}), row=row, col=1)
+        values = [v for trace in panel.traces for v in _finite(np.asarray(trace.values, object))
+                  if v is not None]
         for i, (label, t) in enumerate(panel.markers):
-            figure.add_vline(x=float(t), line={"color": _COLOURS[i % len(_COLOURS)],
-                                               "dash": "dot", "width": 1}, row=row, col=1,
-                             annotation_text=label if row == 1 else None,
-                             annotation_position="top left")
+            if not values:
+                break
+            figure.add_trace(go.Scatter(
+                x=[float(t), float(t)], y=[min(values), max(values)], mode="lines", name=label,
+                legendgroup=label, showlegend=row == 1, hoverinfo="name+x",
+                line={"color": _COLOURS[i % len(_COLOURS)], "dash": "dot", "width": 1}),
+                row=row, col=1)
     figure.update_layout(title=title, height=230 * len(panels) + 120, template="plotly_white")
     figure.update_xaxes(title_text="time from the top of the backswing [s]", row=len(panels),
                         col=1)

@@ -154,7 +154,9 @@ def test_the_plots_are_png_and_self_contained_html_and_deterministic(tmp_path, c
 @pytest.mark.parametrize("args, phrase", [
     (["dcr", EXAMPLE, "--epsilon", "nan"], "--epsilon must be finite and > 0"),
     (["dcr", EXAMPLE, "--epsilon", "0"], "--epsilon must be finite and > 0"),
+    (["dcr", EXAMPLE, "--epsilon", "1e300"], "--epsilon must be finite and > 0"),
     (["dcr", EXAMPLE, "--angular-length-mm", "inf"], "--angular-length-mm must be finite"),
+    (["dcr", EXAMPLE, "--angular-length-mm", "5e4"], "--angular-length-mm must be finite"),
     (["zvcf", EXAMPLE, "--stride", "0"], "--stride must be in [1, 1000]"),
     (["ztcf", EXAMPLE, "--sample-ms", "1e308"], "--sample-ms must be in (0, 5]"),
     (["ztcf", EXAMPLE, "--segments", "0"], "--segments must be in [1,"),

@@ -20,6 +20,10 @@ __all__ = ["cmd_counterfactual", "cmd_ztcf", "cmd_zvcf", "cmd_dcr"]
 MAX_SAMPLE_MS = 5.0
 #: An evaluation stride beyond this leaves a handful of points on a downswing.
 MAX_STRIDE = 1000
+#: ε above this (m/s², W's units) would rival the supremum of any real U (~1e3 m/s²).
+MAX_EPSILON = 1.0
+#: The spatial projection's length beyond this is no longer a point of the head (mm).
+MAX_ANGULAR_LENGTH_MM = 1000.0
 
 
 def _check_common(args: argparse.Namespace) -> None:
@@ -208,11 +212,13 @@ def cmd_dcr(args: argparse.Namespace) -> int:
     from interchange.counterfactual.dcr import Projection, dcr
 
     _check_common(args)
-    if not (math.isfinite(args.epsilon) and args.epsilon > 0):
-        raise UsageError(f"--epsilon must be finite and > 0 (got {args.epsilon:g})")
-    if not (math.isfinite(args.angular_length_mm) and args.angular_length_mm > 0):
-        raise UsageError(f"--angular-length-mm must be finite and > 0 "
-                         f"(got {args.angular_length_mm:g})")
+    if not (math.isfinite(args.epsilon) and 0 < args.epsilon <= MAX_EPSILON):
+        raise UsageError(f"--epsilon must be finite and > 0 (at most {MAX_EPSILON:g} in W's "
+                         f"units; got {args.epsilon:g})")
+    if not (math.isfinite(args.angular_length_mm)
+            and 0 < args.angular_length_mm <= MAX_ANGULAR_LENGTH_MM):
+        raise UsageError(f"--angular-length-mm must be finite, > 0 and at most "
+                         f"{MAX_ANGULAR_LENGTH_MM:g} (got {args.angular_length_mm:g})")
     projection = Projection(args.projection, args.angular_length_mm / 1e3)
     baseline = _baseline(args, args.document)
     data = dcr(baseline, projection, args.admissible, args.epsilon, args.stride)

@@ -62,8 +62,8 @@ def _plant(backend: str, segments: int = 10):
                              doc.head.nominal_loft_rad)
 
 
-def _case(backend: str, segments: int = 10):
-    return example_case(backend, segments)
+def _case(backend: str):
+    return example_case(backend)
 
 
 @functools.cache

@@ -93,6 +93,25 @@ def test_the_uncocking_release_is_where_the_wrist_starts_uncocking_for_good():
     assert sense * rates[release.index - 1] <= 0.0
 
 
+def test_a_wrist_uncocking_from_the_top_has_no_separate_uncock_release():
+    from types import SimpleNamespace
+
+    from interchange.errors import AnalysisError
+    time_s = np.arange(0, 11) * 0.01
+    positions = np.zeros((11, len(GOLFER_COORDINATES)))
+    velocities = np.zeros_like(positions)
+    wrist = GOLFER_COORDINATES.index("wrist_cock")
+    positions[:, wrist] = -1.5 + 0.1 * time_s / 0.01  # uncocking from the first sample on
+    velocities[:, wrist] = 10.0
+    run = SimpleNamespace(time_s=time_s, positions=positions, velocities=velocities,
+                          impact_time_s=0.095)
+    with pytest.raises(AnalysisError, match="would be the top"):
+        release_of(run, UNCOCK)
+    velocities[:, wrist] = -1.0  # never uncocking: no release either
+    with pytest.raises(AnalysisError, match="does not uncock"):
+        release_of(run, UNCOCK)
+
+
 def test_the_top_mapping_puts_the_candidates_shaft_at_its_own_static_shape():
     heavy = with_head_mass(example_document(), 10.0)
     result = forward_counterfactual(example_case("mujoco"), heavy)

@@ -1,6 +1,7 @@
 """The drift-control ratio (interchange/counterfactual/dcr.py).
 
-Algebra (hypothesis): the box supremum is the vertex maximum and bounds every point of the box;
+Algebra (hypothesis): the box supremum bounds every point of the box and has a closed form for
+one row;
 the ellipsoid supremum bounds every point of the ellipsoid and is attained (a dense sample of
 its surface reaches it), is σ_max(G L) when centred, and handles the trust-region hard case;
 scaling every torque limit by k divides the DCR by k; scaling W leaves it unchanged.
@@ -80,6 +81,20 @@ def test_the_ellipsoid_supremum_bounds_and_is_attained(g, a, seed):
 def test_a_centred_ellipsoid_gives_the_largest_singular_value(g):
     assert ellipsoid_sup(np.zeros(6), g) == pytest.approx(np.linalg.svd(g, compute_uv=False)[0],
                                                           rel=1e-9, abs=1e-12)
+
+
+def test_the_suprema_refuse_non_finite_input_and_keep_their_scale():
+    g = np.array([[1.0, 2.0], [0.5, -1.0], [0.0, 3.0]])
+    a = np.array([0.3, -0.2, 0.1])
+    for bad in (np.nan, np.inf):
+        with pytest.raises(ModelError, match="finite"):
+            ellipsoid_sup(np.array([bad, 0.0, 0.0]), g)
+        with pytest.raises(ModelError, match="finite"):
+            box_sup(np.where(g > 1.0, bad, g), -np.ones(2), np.ones(2))
+    unit = ellipsoid_sup(a, g)
+    for scale in (1e-200, 1e-5, 1e5, 1e200):  # homogeneous: no underflow or overflow
+        assert ellipsoid_sup(scale * a, scale * g) == pytest.approx(scale * unit, rel=1e-12)
+    assert ellipsoid_sup(np.zeros(3), np.zeros((3, 2))) == 0.0
 
 
 def test_the_hard_case_of_the_ellipsoid_supremum():

@@ -20,7 +20,8 @@ __all__ = ["cmd_counterfactual", "cmd_ztcf", "cmd_zvcf", "cmd_dcr"]
 MAX_SAMPLE_MS = 5.0
 #: An evaluation stride beyond this leaves a handful of points on a downswing.
 MAX_STRIDE = 1000
-#: ε above this (m/s², W's units) would rival the supremum of any real U (~1e3 m/s²).
+#: ε above this (W's units: m/s², rad/s² for the angular W) would rival the supremum of any
+#: real U (~1e3 m/s²).
 MAX_EPSILON = 1.0
 #: The spatial projection's length beyond this is no longer a point of the head (mm).
 MAX_ANGULAR_LENGTH_MM = 1000.0
@@ -46,7 +47,7 @@ def _check_common(args: argparse.Namespace) -> None:
 def _baseline(args: argparse.Namespace, document: str):
     from interchange.counterfactual.case import swing_case
     from interchange.counterfactual.dcr import torque_limit_violations
-    from interchange.errors import DocumentError
+    from interchange.errors import InterchangeError
     from interchange.swing.api import default_player, load_fitting_document, load_player
     from interchange.swing.simulate import SampleGridError, SwingOptions
 
@@ -54,7 +55,10 @@ def _baseline(args: argparse.Namespace, document: str):
     player = load_player(args.player) if args.player else default_player()
     problems = torque_limit_violations(player.admissible_controls)
     if problems:
-        raise DocumentError(args.player or "<bundled default player>", problems)
+        where = args.player or "<bundled default player>"
+        lines = "; ".join(v.describe() for v in problems)
+        raise InterchangeError(f"{where}: a valid player document, but the counterfactuals "
+                               f"need every torque limit positive in magnitude: {lines}")
     try:
         return swing_case(doc, player, args.backend, args.segments,
                               SwingOptions(sample_s=args.sample_ms / 1e3), document_name=document)

@@ -89,11 +89,12 @@ def _add_counterfactual_commands(sub) -> None:
     p.add_argument("--construction", choices=("pointwise", "stitched", "forward", "branched"),
                    default="stitched", help="which ZTCF (default: stitched)")
     p.add_argument("--at-s", type=float, default=None, metavar="T",
-                   help="pointwise: the achieved state nearest T s from the top (default: the "
-                        "state at impact)")
+                   help="pointwise: the achieved sample nearest T s from the top among those "
+                        "before impact (default: the state at impact)")
     p.add_argument("--branch-s", type=float, default=None, metavar="T",
-                   help="branched: branch from the achieved state nearest T s (default: the "
-                        "start of the wrist's final uncocking)")
+                   help="branched: branch from the achieved sample nearest T s among those that "
+                        "leave a step before impact (default: the start of the wrist's final "
+                        "uncocking); the output reports the sample used")
     p.add_argument("--plot", metavar="FILE", help="forward/branched: draw the ZTCF trajectory "
                                                   "beside the achieved swing (.png or .html)")
     _add_swing_case(p)

@@ -16,8 +16,9 @@ Declared choices (reported in every output, docs/counterfactual.md):
   a trust-region problem solved exactly: :func:`ellipsoid_sup`; with c = 0 it is σ_max(G)).
   The document's U is their intersection when both are given; its supremum lies below both
   and is not computed here: the output names the set used.
-* **ε** = :data:`DEFAULT_EPSILON` in W's units (m/s²), far below any sup over a real U, so the
-  identities DCR(k U) = DCR(U)/k and DCR with c W = DCR hold to ε / sup.
+* **ε** = :data:`DEFAULT_EPSILON` in W's units (m/s², rad/s² for ``angular``), far below any
+  sup over a real U, so the identities DCR(k U) = DCR(U)/k and DCR with c W = DCR hold to
+  ε / sup.
 
 The *realized drift-to-input ratio* ‖W a_d‖ / ‖W B_a u(t)‖, with the player's actual u(t) in
 place of the admissible set, is a different quantity and is reported under that name.

@@ -91,11 +91,14 @@ def _series_json(samples: list[DriftSample]) -> dict[str, Any]:
 def _header(baseline: SwingCase, construction: str) -> dict[str, Any]:
     return {"construction": construction, "construction_definition": DEFINITION[construction],
             **baseline.header(), "coordinates": baseline.coordinate_names(),
-            "frame": "world W of docs/conventions.md",
-            "drift_at_head_cg": "J a_d, J the head CG frame's Jacobian: the part of the head "
-                                "CG's acceleration the drift's generalised acceleration "
-                                "produces; the velocity-product term J'v, the same for every "
-                                "u, is not included"}
+            "frame": "world W of docs/conventions.md"}
+
+
+#: What the ``drift_at_head_cg_*`` series are.
+_DRIFT_AT_HEAD = {"drift_at_head_cg": "J a_d, J the head CG frame's Jacobian: the part of the "
+                                      "head CG's acceleration the drift's generalised "
+                                      "acceleration produces; the velocity-product term J'v, "
+                                      "the same for every u, is not included"}
 
 
 def pointwise(baseline: SwingCase, at_s: float | None = None) -> dict[str, Any]:
@@ -112,17 +115,20 @@ def pointwise(baseline: SwingCase, at_s: float | None = None) -> dict[str, Any]:
         sample = drift_at(plant, t, q, v)
     finally:
         plant.tree_plant.close()
-    return {**_header(baseline, POINTWISE), "state": where, **_sample_json(sample)}
+    return {**_header(baseline, POINTWISE), **_DRIFT_AT_HEAD, "state": where,
+            **_sample_json(sample)}
 
 
 def stitched(baseline: SwingCase, stride: int = DEFAULT_STRIDE) -> dict[str, Any]:
     samples = drift_along(baseline.plant, baseline.run, stride)
-    return {**_header(baseline, STITCHED), "stride_samples": stride, **_series_json(samples)}
+    return {**_header(baseline, STITCHED), **_DRIFT_AT_HEAD, "stride_samples": stride,
+            **_series_json(samples)}
 
 
 def zvcf(baseline: SwingCase, stride: int = DEFAULT_STRIDE) -> dict[str, Any]:
     samples = drift_along(baseline.plant, baseline.run, stride, zero_velocity=True)
-    return {**_header(baseline, ZVCF), "stride_samples": stride, **_series_json(samples)}
+    return {**_header(baseline, ZVCF), **_DRIFT_AT_HEAD, "stride_samples": stride,
+            **_series_json(samples)}
 
 
 class OutsideDownswingError(ModelError):

@@ -171,7 +171,7 @@ def test_examples_copy(tmp_path, capsys):
     listing = json.loads(capsys.readouterr().out)
     assert sorted(i["name"] for i in listing) == ["delivery-trajectory.json",
                                                  "fitting-document.json", "fitting-report.json",
-                                                 "player.json"]
+                                                 "fitting-session.json", "player.json"]
     for item in listing:
         assert wire.load(item["path"]).wire_version == item["wire_version"]
     assert main(["examples", "--copy", str(tmp_path / "ex")]) == 2  # refuses to overwrite

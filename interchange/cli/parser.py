@@ -11,6 +11,7 @@ from interchange.cli import (
     commands,
     conform_commands,
     counterfactual_commands,
+    fitting_commands,
     inertia_commands,
     swing_commands,
 )
@@ -222,6 +223,54 @@ def _conform_epilog() -> str:
     return "\n".join(lines)
 
 
+def _add_fitting_commands(sub) -> None:
+    p = sub.add_parser("report", help="the fitting session: calibrate, predict every candidate, "
+                                      "write golf-club/fitting-report/v1",
+                       description="Calibrate the player on the session's shots, swing every "
+                                   "club with the calibrated torques held (the forward twist "
+                                   "counterfactual), launch, fly, run the Monte Carlo and the "
+                                   "gradients, rank by the objective (docs/fitting.md).")
+    p.add_argument("session", nargs="?", metavar="SESSION",
+                   help="golf-club/fitting-session/v1 (default: the bundled one)")
+    p.add_argument("-o", "--output", metavar="FILE", help="write the report (canonical JSON)")
+    p.add_argument("--html", metavar="FILE.html", help="write the report page")
+    _add_format(p)
+    p.set_defaults(handler=fitting_commands.cmd_report)
+    p = sub.add_parser("calibrate", help="fit the player's parameters to the session's shots",
+                       description="Fit the declared parameters of the session's player so the "
+                                   "simulated baseline delivery matches the measured mean, and "
+                                   "report the residuals and the identifiability "
+                                   "(docs/fitting.md).")
+    p.add_argument("session", metavar="SESSION")
+    _add_format(p)
+    p.set_defaults(handler=fitting_commands.cmd_calibrate)
+    p = sub.add_parser("dispersion", help="Monte Carlo of a delivery's shot-to-shot variation",
+                       description="Fly N shots of the delivery varied as the session's shots "
+                                   "vary (or as declared in --delivery FILE) and report the "
+                                   "means and 95 % half-widths with their sampling errors.")
+    p.add_argument("session", nargs="?", metavar="SESSION")
+    p.add_argument("--delivery", metavar="FILE",
+                   help="JSON with 'delivery' and 'variability' (the seven quantities)")
+    p.add_argument("--shots", type=int, metavar="N", help="shots (default: the session's, "
+                                                          "or 10000)")
+    p.add_argument("--seed", type=int, metavar="S", help="seed (default: the session's, or 0)")
+    _add_format(p)
+    p.set_defaults(handler=fitting_commands.cmd_dispersion)
+    p = sub.add_parser("shots", help="launch-monitor shots")
+    shots = p.add_subparsers(dest="shots_command", required=True, metavar="COMMAND")
+    q = shots.add_parser("import", help="a launch monitor's CSV export → the session's shots",
+                         description="Read a TrackMan-, FlightScope- or GCQuad-style CSV export "
+                                     "and write the session's shots (docs/fitting.md).")
+    q.add_argument("csv", metavar="FILE.csv")
+    q.add_argument("--columns", metavar="MAP.toml", help="extra header map (columns.toml form)")
+    q.add_argument("--units", choices=("imperial", "metric"),
+                   help="units of columns whose header and units row give none")
+    q.add_argument("--into", metavar="SESSION", help="write SESSION with its shots replaced")
+    q.add_argument("-o", "--output", metavar="FILE", help="write the JSON here")
+    _add_format(q)
+    q.set_defaults(handler=fitting_commands.cmd_shots_import)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="interchange",
@@ -354,6 +403,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(handler=swing_commands.cmd_swing)
 
     _add_ball_commands(sub)
+    _add_fitting_commands(sub)
     _add_counterfactual_commands(sub)
 
     p = sub.add_parser("backends", help="list the engine backends, installed or not")

@@ -24,7 +24,13 @@ from interchange.atomic_io import atomic_write_bytes
 from interchange.errors import DocumentError, UnknownWireVersionError, Violation
 from interchange.wire import canonical_json, validation
 from interchange.wire.jsonio import parse_json, read_json_file
-from interchange.wire.models import DeliveryTrajectory, FittingDocument, FittingReport, Player
+from interchange.wire.models import (
+    DeliveryTrajectory,
+    FittingDocument,
+    FittingReport,
+    FittingSession,
+    Player,
+)
 from interchange.wire.models._mapping import from_wire, to_wire
 from interchange.wire.validation import SCHEMA_FILES, schema_for, schema_violations
 
@@ -33,7 +39,7 @@ __all__ = ["WireFormat", "register", "format_of_model", "FORMATS", "SUPPORTED_VE
            "from_json", "to_json", "dump_bytes", "dump_text", "write", "resolve_format",
            "check", "detect_wire_version", "load_example"]
 
-Document = Union[FittingDocument, DeliveryTrajectory, FittingReport, Player]
+Document = Union[FittingDocument, DeliveryTrajectory, FittingReport, Player, FittingSession]
 
 
 @dataclass(frozen=True)
@@ -98,6 +104,11 @@ register(WireFormat("golf-club/fitting-report/v1", "fitting-report",
 register(WireFormat("swing-sim/player/v1", "player", "player.v1.schema.json", Player,
                     validation.player_rules, "interchange.wire.lint.player:lint_player",
                     "player.json"))
+register(WireFormat("golf-club/fitting-session/v1", "fitting-session",
+                    "fitting-session.v1.schema.json", FittingSession,
+                    validation.fitting_session_rules,
+                    "interchange.wire.lint.other_formats:lint_fitting_session",
+                    "fitting-session.json"))
 
 
 def format_of_model(model: Any) -> WireFormat:

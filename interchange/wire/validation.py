@@ -26,7 +26,7 @@ from interchange.wire.models.player import JOINTS
 
 __all__ = ["QUATERNION_NORM_TOLERANCE", "schema_for", "schema_violations", "SCHEMA_FILES",
            "fitting_document_rules", "delivery_trajectory_rules", "fitting_report_rules",
-           "player_rules", "SYMMETRY_TOLERANCE"]
+           "player_rules", "fitting_session_rules", "SYMMETRY_TOLERANCE"]
 
 #: |‖q‖ − 1| allowed for a wire quaternion. Four printed decimals per component (as in the
 #: article's example) put the norm within 1e-4 of 1; 1e-3 leaves room for that and nothing that
@@ -190,6 +190,39 @@ def fitting_report_rules(doc: dict[str, Any]) -> list[Violation]:
             out.append(Violation(f"/candidate_comparison/{i}/club_config_ref",
                                  f"must be unique (also used by candidate {seen[ref]})", ref))
         seen.setdefault(ref, i)
+    return out
+
+
+def fitting_session_rules(doc: dict[str, Any]) -> list[Violation]:
+    """References unique across the baseline and the candidates; bounds ordered and the
+    initial value inside them; parameter names unique; score's weights given."""
+    out: list[Violation] = []
+    seen = {doc["baseline"]["club_config_ref"]: "/baseline/club_config_ref"}
+    for i, candidate in enumerate(doc["candidates"]):
+        ref, where = candidate["club_config_ref"], f"/candidates/{i}/club_config_ref"
+        if ref in seen:
+            out.append(Violation(where, f"must be unique (also used at {seen[ref]})", ref))
+        seen.setdefault(ref, where)
+    names: dict[str, int] = {}
+    for i, param in enumerate(doc.get("calibration", {}).get("parameters", [])):
+        base = f"/calibration/parameters/{i}"
+        if param["name"] in names:
+            out.append(Violation(f"{base}/name", f"must be unique (also parameter "
+                                                 f"{names[param['name']]})", param["name"]))
+        names.setdefault(param["name"], i)
+        if not param["lower"] < param["upper"]:
+            out.append(Violation(f"{base}/lower", f"must be < upper = {param['upper']}",
+                                 param["lower"]))
+        elif not param["lower"] <= param["initial"] <= param["upper"]:
+            out.append(Violation(f"{base}/initial", f"must lie in [lower, upper] = "
+                                                    f"[{param['lower']}, {param['upper']}]",
+                                 param["initial"]))
+    objective = doc["objective"]
+    if objective["kind"] == "score" and "weights" not in objective:
+        out.append(Violation("/objective/weights", "is required when kind is 'score'", None))
+    if "altitude_m" in doc.get("conditions", {}) and "pressure_pa" in doc["conditions"]:
+        out.append(Violation("/conditions/pressure_pa", "give the pressure or the altitude, "
+                             "not both", doc["conditions"]["pressure_pa"]))
     return out
 
 

@@ -10,8 +10,9 @@ from interchange.wire.lint.findings import Finding
 from interchange.wire.lint.thresholds import thresholds
 from interchange.wire.models.delivery_trajectory import DeliveryTrajectory
 from interchange.wire.models.fitting_report import FittingReport
+from interchange.wire.models.fitting_session import FittingSession
 
-__all__ = ["lint_delivery_trajectory", "lint_fitting_report", "lint_text"]
+__all__ = ["lint_delivery_trajectory", "lint_fitting_report", "lint_fitting_session", "lint_text"]
 
 # A UTF-8 lead byte of a two-byte sequence shown in a single-byte code page (Â, Ã, Β, Γ in
 # ISO-8859-7 ...) followed by a character from U+0080–U+00BF (the continuation byte).
@@ -66,3 +67,11 @@ def lint_fitting_report(report: FittingReport) -> list[Finding]:
                            f"{diff:+.4f} (warning beyond ±{limit:g})",
                            measured=c.ball_launch.smash_factor, expected=round(ratio, 6), unit="1"))
     return out
+
+
+def lint_fitting_session(session: FittingSession) -> list[Finding]:
+    """A session's physical checks are the fitting's own (``interchange calibrate`` refuses
+    what it cannot fit); the lint adds the measured shots' spread: a shot more than four
+    standard deviations from the others' mean in any quantity is probably a mis-read."""
+    from interchange.fitting.shots import outlier_findings
+    return outlier_findings(session)

@@ -68,6 +68,8 @@ class Sensitivities:
     d_carry_d_ei_scale_m: float = number("dCarry_dShaftEI_m_per_unit")
     d_spin_d_loft_rad_s_per_rad: float = number("dSpin_dLoft_rpm_per_deg", RPM_PER_DEG)
     d_launch_d_loft: float = number("dLaunch_dLoft_deg_per_deg")
+    #: per 1 % of EI (optional; the schema's order is kept by the canonical dump's key sort)
+    d_carry_d_ei_pct_m: float | None = number("dCarry_dShaftEI_m_per_pct", optional=True)
 
 
 @dataclass(frozen=True)

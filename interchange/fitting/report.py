@@ -1,0 +1,260 @@
+"""The fitting session end to end: calibrate the player on the measured shots, swing every club
+with the calibrated player's torques held (the forward twist counterfactual), launch and fly
+each, run the Monte Carlo, take the gradients, rank, and write ``golf-club/fitting-report/v1``
+with its provenance (docs/fitting.md).
+
+The same session gives the same bytes: every engine here is deterministic, the Monte Carlo is
+seeded, and the report holds no time stamp.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from interchange import __version__, wire
+from interchange.ball.aero import default_model_name
+from interchange.ball.contact_data import default_contact_data
+from interchange.ball.launch import RPM_PER_RAD_S
+from interchange.ball.shot import IMPACT_MODEL, fly, swing_shot
+from interchange.counterfactual.case import SwingCase, swing_case
+from interchange.errors import InterchangeError
+from interchange.fitting.calibration import Calibration, calibrate
+from interchange.fitting.dispersion import deviations, ensemble_statistics
+from interchange.fitting.evaluate import (
+    ClubOutcome,
+    counterfactual_run,
+    delivery_vector,
+    outcome_of,
+)
+from interchange.fitting.recommend import objective_value, recommendation
+from interchange.fitting.sensitivity import DEFAULT_STEPS, gradients
+from interchange.fitting.session import ResolvedSession
+from interchange.fitting.shots import WIRE_FACTORS, ShotTable, shot_table
+from interchange.swing.api import SWING_SEGMENTS
+from interchange.wire.models._mapping import thaw
+from interchange.wire.models.fitting_document import FittingDocument
+from interchange.wire.models.fitting_report import FittingReport
+from interchange.wire.models.fitting_session import QUANTITIES
+
+__all__ = ["FittingRun", "run_calibration", "run_report", "variability_covariance",
+           "DEFAULT_SHOTS", "session_settings"]
+
+DEFAULT_SHOTS = 10_000
+
+
+@dataclass(frozen=True)
+class SessionSettings:
+    backend: str
+    segments: int
+    aero_model: str
+    shots: int
+    seed: int
+    max_swings: int
+
+
+def session_settings(resolved: ResolvedSession) -> SessionSettings:
+    s = resolved.session
+    sim, disp, cal = s.simulation, s.dispersion, s.calibration
+    return SessionSettings(
+        backend=(sim.backend if sim and sim.backend else "mujoco"),
+        segments=int(sim.segments) if sim and sim.segments else SWING_SEGMENTS,
+        aero_model=(sim.aero_model if sim and sim.aero_model else default_model_name()),
+        shots=int(disp.shots) if disp and disp.shots else DEFAULT_SHOTS,
+        seed=int(s.seed), max_swings=int(cal.max_swings) if cal and cal.max_swings else 120)
+
+
+def _case(resolved: ResolvedSession, settings: SessionSettings, player) -> SwingCase:
+    return swing_case(resolved.baseline.doc, player, settings.backend, settings.segments,
+                      document_name=resolved.baseline.ref)
+
+
+def run_calibration(resolved: ResolvedSession, settings: SessionSettings | None = None
+                    ) -> Calibration:
+    """The player fitted to the session's shots (:mod:`interchange.fitting.calibration`)."""
+    settings = settings or session_settings(resolved)
+    cal = resolved.session.calibration
+    table = shot_table(resolved.session)
+
+    def simulated(player) -> np.ndarray:
+        return delivery_vector(_case(resolved, settings, player).run)
+    return calibrate(simulated, wire.to_json(resolved.player), table,
+                     cal.parameters if cal else None,
+                     thaw(cal.monitor_accuracy) if cal and cal.monitor_accuracy else None,
+                     settings.max_swings)
+
+
+def variability_covariance(resolved: ResolvedSession, table: ShotTable) -> tuple[np.ndarray, str]:
+    """Σ of the Monte Carlo (SI) and where it came from."""
+    d = resolved.session.dispersion
+    if d is not None and d.variability is not None:
+        given = thaw(d.variability)
+        sigma = np.array([given.get(q, 0.0) for q in QUANTITIES]) / WIRE_FACTORS
+        return np.diag(sigma ** 2), "declared standard deviations (independent)"
+    return table.covariance, f"the measured shots' sample covariance (n = {table.count})"
+
+
+def _launch_numbers(outcome: ClubOutcome) -> dict[str, float]:
+    launch = outcome.shot.launch
+    return {"carry_m": outcome.carry_m, "spin_rpm": launch.spin_rad_s * RPM_PER_RAD_S,
+            "launch_deg": math.degrees(launch.launch_angle_rad)}
+
+
+@dataclass(frozen=True, eq=False)
+class FittingRun:
+    """The report and what the page draws from."""
+
+    report: FittingReport
+    outcomes: dict[str, ClubOutcome]
+    calibration: Calibration
+
+    def report_bytes(self) -> bytes:
+        return wire.dump_bytes(self.report)
+
+
+def _label(doc: FittingDocument) -> dict[str, str]:
+    a = doc.hosel_adapter
+    return {"selected_head": f"{doc.metadata.model_name} ({doc.head.mass_kg * 1e3:.1f} g)",
+            "selected_shaft": f"{doc.shaft.model_name} ({doc.shaft.total_length_m * 1e3:.1f} mm)",
+            "hosel_setting": (f"{a.setting_id} (loft {math.degrees(a.loft_delta_rad):+.2f}°, "
+                              f"lie {math.degrees(a.lie_delta_rad):+.2f}°, face "
+                              f"{math.degrees(a.face_angle_delta_rad):+.2f}°)")}
+
+
+def _measured_launch_check(resolved: ResolvedSession, table: ShotTable,
+                           baseline: ClubOutcome) -> dict[str, Any] | None:
+    measured = table.measured_launch_mean()
+    if measured is None:
+        return None
+    launch = baseline.shot.launch
+    predicted = {"ball_speed_m_s": (launch.ball_speed_m_s, 1.0, "ball_speed_mps"),
+                 "launch_angle_rad": (launch.launch_angle_rad, 180 / math.pi, "launch_angle_deg"),
+                 "launch_direction_rad": (launch.launch_direction_rad, 180 / math.pi,
+                                          "launch_direction_deg"),
+                 "spin_rate_rad_s": (launch.spin_rad_s, RPM_PER_RAD_S, "spin_rate_rpm"),
+                 "spin_axis_tilt_rad": (launch.spin_axis_tilt_rad, 180 / math.pi,
+                                        "spin_axis_tilt_deg")}
+    return {"meaning": "the baseline's predicted launch (calibrated swing → impact model) "
+                       "against the mean of the launches the monitor measured: the impact "
+                       "model's error on this player's shots",
+            "quantities": {predicted[k][2]: {"measured_mean": v * predicted[k][1],
+                                             "predicted": predicted[k][0] * predicted[k][1],
+                                             "difference": (predicted[k][0] - v) * predicted[k][1]}
+                           for k, v in measured.items()}}
+
+
+def run_report(resolved: ResolvedSession, calibration: Calibration | None = None) -> FittingRun:
+    """The whole session (module docstring)."""
+    settings = session_settings(resolved)
+    session = resolved.session
+    table = shot_table(session)
+    calibration = calibration or run_calibration(resolved, settings)
+    case = _case(resolved, settings, calibration.player)
+    air, contact = resolved.air(), default_contact_data()
+    cov, cov_source = variability_covariance(resolved, table)
+    delta = deviations(cov, settings.shots, settings.seed)
+    steps = dict(DEFAULT_STEPS)
+    if session.gradients is not None:
+        g = session.gradients
+        for key, value in (("head_mass_step_g", g.head_mass_step_kg and g.head_mass_step_kg * 1e3),
+                           ("ei_scale_step", g.ei_scale_step),
+                           ("loft_step_deg", g.loft_step_rad and math.degrees(g.loft_step_rad))):
+            if value:
+                steps[key] = float(value)
+
+    def shoot(doc: FittingDocument) -> dict[str, float]:
+        run = counterfactual_run(case, doc)
+        shot = swing_shot(doc, run, contact)
+        flight = fly(shot.impact.ball_velocity_m_s, shot.impact.ball_spin_rad_s, air, contact,
+                     settings.aero_model)
+        return {"carry_m": float(flight.result.carry_m[0]),
+                "spin_rpm": shot.launch.spin_rad_s * RPM_PER_RAD_S,
+                "launch_deg": math.degrees(shot.launch.launch_angle_rad)}
+
+    outcomes: dict[str, ClubOutcome] = {}
+    rows, details = [], {}
+    for club in resolved.clubs:
+        run = case.run if club is resolved.baseline else counterfactual_run(case, club.doc)
+        outcome = outcome_of(club.doc, run, delta, air, contact, settings.aero_model)
+        outcomes[club.ref] = outcome
+        stats = ensemble_statistics(outcome.ensemble)
+        grads = gradients(club.doc, shoot, steps)
+        delivery = run.delivery.to_json()
+        rows.append({"club_config_ref": club.ref,
+                     "delivery_at_impact": {k: delivery[k] for k in (
+                         "clubhead_speed_mps", "attack_angle_deg", "club_path_deg",
+                         "dynamic_loft_deg", "face_angle_deg", "impact_location_face_mm")},
+                     "ball_launch": outcome.shot.launch.to_json(
+                         run.delivery.clubhead_speed_m_s),
+                     "trajectory_dispersion_95ci": stats["report"],
+                     "sensitivity_gradients": grads["report"]})
+        details[club.ref] = {
+            "made_from": club.made_from, "label": _label(club.doc),
+            "delivery_extra": {k: delivery[k] for k in ("dynamic_lie_deg", "face_to_path_deg")},
+            "counterfactual_delta_delivery": (
+                None if club is resolved.baseline else
+                {k: (v - rows[0]["delivery_at_impact"][k]) if isinstance(v, float) else None
+                 for k, v in rows[-1]["delivery_at_impact"].items() if isinstance(v, float)}),
+            "impact_time_s": run.impact_time_s,
+            "nominal_carry_m": outcome.carry_m,
+            "spin_components": outcome.shot.launch.spin_components_json(),
+            "sampling": stats["sampling"], "ellipse_95": stats["ellipse_95"],
+            "gradients": {"steps": grads["steps"], "method": grads["method"]}}
+    kind = session.objective.kind
+    weights = thaw(session.objective.weights) if session.objective.weights else None
+    values = {row["club_config_ref"]: objective_value(kind, weights,
+                                                      row["trajectory_dispersion_95ci"])
+              for row in rows}
+    rec, ranking, confidence = recommendation(resolved, rows, values, outcomes, kind)
+    base_metrics = rows[0]["trajectory_dispersion_95ci"]
+    chosen = next(r for r in rows if r["club_config_ref"] == rec.ref)["trajectory_dispersion_95ci"]
+    n_shots = settings.shots
+    report = {
+        "wire_version": "golf-club/fitting-report/v1",
+        "session_id": session.session_id,
+        "player_profile": {"player_id": resolved.player.metadata.player_id,
+                           "handicap": session.player.handicap,
+                           "typical_clubhead_speed_mps": float(table.mean[0])},
+        "candidate_comparison": rows,
+        "optimal_recommendation": {
+            **_label(rec.doc),
+            "predicted_carry_gain_m": chosen["mean_carry_m"] - base_metrics["mean_carry_m"],
+            "predicted_dispersion_reduction_pct": 100.0 * (
+                1.0 - chosen["lateral_dispersion_m"] / base_metrics["lateral_dispersion_m"]),
+            "confidence_level": min(max(confidence["probability"], 1.0 / n_shots),
+                                    1.0 - 1.0 / n_shots)},
+        "extensions": {"interchange": {
+            "definitions": "docs/fitting.md",
+            "provenance": {"project_version": __version__, "backend": case.run.backend,
+                           "engine_version": case.run.version,
+                           "settings": case.settings.to_json(), "segments": settings.segments,
+                           "sample_s": case.options.sample_s, "seed": settings.seed,
+                           "rng": "numpy PCG64", "inputs_sha256": resolved.inputs_sha256,
+                           "aero_model": settings.aero_model, "impact_model": IMPACT_MODEL,
+                           "contact_data": contact.source, "air": air.to_json()},
+            "objective": {"kind": kind, "weights": weights, "values": values,
+                          "ranking": ranking},
+            "confidence": confidence,
+            "dispersion": {"shots": n_shots, "variability": cov_source,
+                           "covariance_wire_units": (cov * np.outer(WIRE_FACTORS,
+                                                                    WIRE_FACTORS)).tolist(),
+                           "quantities": list(QUANTITIES),
+                           "half_width": "(q0.975 − q0.025)/2 of the empirical quantiles, "
+                                         "not ±1.96σ"},
+            "candidates": details,
+            "calibration": calibration.to_json(),
+            "measured_launch_check": _measured_launch_check(resolved, table,
+                                                            outcomes[resolved.baseline.ref]),
+            "counterfactual": "each candidate swung from the top of the backswing by the "
+                              "calibrated player's u(t), its shaft at its own static shape "
+                              "(the forward twist counterfactual, release at the top; "
+                              "docs/counterfactual.md)"}},
+    }
+    try:
+        model = wire.from_json(report, f"<report of {resolved.source}>")
+    except InterchangeError as exc:   # a defect of this module, never of the user's input
+        raise AssertionError(f"the report does not validate: {exc}") from exc
+    return FittingRun(model, outcomes, calibration)

@@ -9,7 +9,6 @@ import copy
 import json
 import math
 import os
-import shutil
 import subprocess
 import sys
 from dataclasses import replace
@@ -24,7 +23,7 @@ from interchange.ball.contact_data import default_contact_data
 from interchange.ball.head_state import head_from_delivery
 from interchange.ball.impact import solve_impact
 from interchange.ball.impact_batch import solve_impacts
-from interchange.errors import DocumentError, InterchangeError
+from interchange.errors import InterchangeError
 from interchange.fitting.dispersion import (
     deviations,
     half_width_95,
@@ -33,7 +32,7 @@ from interchange.fitting.dispersion import (
     sample_heads,
 )
 from interchange.fitting.shots_csv import import_shots
-from tests.conftest import example_json, set_at
+from tests.conftest import example_json
 
 FS = "golf-club/fitting-session/v1"
 DOC = wire.load_example("golf-club/fitting-document/v1")
@@ -42,23 +41,15 @@ REPO = Path(__file__).resolve().parents[1]
 
 # --- the session document -------------------------------------------------------------------
 
-@pytest.mark.parametrize("pointer, value", [
-    ("/shots", []),                                             # fewer than three shots
-    ("/shots/0/clubhead_speed_mps", 0),                         # speed > 0
-    ("/shots/1/impact_location_face_mm/horizontal_toe_heel", 55),  # off the face
-    ("/objective/kind", "total"),                               # no roll-out model
-    ("/candidates/0/changes", {}),                              # a change must be declared
-    ("/candidates/1/changes/head_mass_delta_g", 80),            # beyond ±50 g
-    ("/seed", -1),
-    ("/dispersion/shots", 10),
-    ("/player/handicap", 60),
-    ("/candidates/0/club_config_ref", "own_driver_D2"),         # not unique (a rule)
-])
-def test_invalid_session_is_reported_at_its_pointer(pointer, value):
-    doc = set_at(example_json(FS), pointer, value)
-    with pytest.raises(DocumentError) as info:
-        wire.from_json(doc, "session.json")
-    assert any(v.pointer.startswith(pointer) for v in info.value.violations), info.value
+# (the session's invalid mutations, each at its pointer, are in tests/test_schemas.py)
+
+def test_the_lint_flags_a_shot_far_from_the_others():
+    from interchange.fitting.shots import outlier_findings
+    data = example_json(FS)
+    assert outlier_findings(wire.from_json(data)) == []
+    data["shots"][4]["clubhead_speed_mps"] = 80.0   # a mis-read
+    findings = outlier_findings(wire.from_json(data))
+    assert [(f.code, f.pointer) for f in findings] == [("SHOT_OUTLIER", "/shots/4")]
 
 
 def test_session_references_resolve_relative_to_the_file_and_name_the_pointer(tmp_path):
@@ -108,6 +99,33 @@ def test_trackman_style_csv_with_a_units_row_in_imperial_units(tmp_path):
     assert shot["ball_speed_mps"] == pytest.approx(148 * 0.44704)
     assert shot["spin_rate_rpm"] == 2500
     assert got.ignored == ["Date", "Smash Factor"]
+
+
+def test_a_units_row_with_units_of_unmapped_columns_and_a_comma_refused(tmp_path):
+    csv_file = tmp_path / "tm.csv"
+    body = ("Club Speed,Attack Angle,Club Path,Face Angle,Dyn. Loft,Impact Offset,"
+            "Impact Height,Carry,Height,Smash Factor\n"
+            "[mph],[deg],[deg],[deg],[deg],[in],[in],[yds],[ft],[%]\n"
+            "100,1.5,-2,0.5,13,0.25,-0.1,{carry},90,1.48\n")
+    csv_file.write_text(body.format(carry="250.1"), encoding="utf-8")
+    assert import_shots(csv_file).ignored == ["Carry", "Height", "Smash Factor"]
+    csv_file.write_text(body.replace("100,", '"1,000",').format(carry="250.1"),
+                        encoding="utf-8")
+    with pytest.raises(InterchangeError, match=r"row 1 \(line 3\), column 1 \('Club Speed'\): "
+                                               r"'1,000' has a comma"):
+        import_shots(csv_file)
+
+
+def test_a_user_map_cannot_make_a_required_field_optional(tmp_path):
+    extra = tmp_path / "map.toml"
+    extra.write_text("[fields.impact_toe_mm]\nrequired = false\n", encoding="utf-8")
+    csv_file = tmp_path / "x.csv"
+    csv_file.write_text("Club Speed\n1\n", encoding="utf-8")
+    with pytest.raises(InterchangeError, match="/fields/impact_toe_mm/required"):
+        import_shots(csv_file, user_map=extra)
+    extra.write_bytes(b"\xff\xfe[fields]")
+    with pytest.raises(InterchangeError, match="not UTF-8"):
+        import_shots(csv_file, user_map=extra)
 
 
 def test_metric_units_in_the_header_and_a_user_column_map(tmp_path):
@@ -226,12 +244,83 @@ def test_the_95_interval_of_a_linear_case_is_its_closed_form():
                                atol=0.02 * np.abs(cov).max())
 
 
+def test_the_half_width_is_the_quantiles_not_the_standard_deviation():
+    """On a skewed sample the two differ: for Exp(1), (q₀.₉₇₅ − q₀.₀₂₅)/2 = (ln 40 − ln(40/39))
+    / 2 = 1.8318, against 1.96 σ = 1.96."""
+    x = np.random.default_rng(8).exponential(1.0, 200_000)
+    exact = 0.5 * (math.log(40.0) - math.log(40.0 / 39.0))
+    assert half_width_95(x) == pytest.approx(exact, abs=0.02)
+    assert abs(half_width_95(x) - 1.96 * x.std()) > 0.1
+
+
 def test_probability_of_out_carrying_is_the_normal_closed_form():
     rng = np.random.default_rng(5)
     x, y = rng.normal(3.0, 4.0, 20_000), rng.normal(1.0, 3.0, 20_000)
     exact = norm.cdf(2.0 / 5.0)
     assert probability_greater(x, y) == pytest.approx(exact, abs=0.01)
     assert probability_greater(y, y) == pytest.approx(0.5, abs=1e-12)
+
+
+def test_dispersion_of_speed_alone_is_the_carry_slope_times_its_interval(tmp_path, capsys):
+    """Through the whole pipeline (heads, impacts, flights): with only the speed varying
+    (σ = 1 m/s), the carry's 95 % half-width is 1.96 σ dCarry/dV, the slope by central
+    differences of single shots at V ± 0.5 m/s (carry is smooth in V, so the second-order term
+    moves both quantiles alike and leaves the half-width)."""
+    from interchange.ball.atmosphere import air
+    from interchange.ball.delivery_input import DeliveryInput
+    from interchange.ball.shot import fly, launch_shot
+    from interchange.cli import main
+    zero = {k: 0.0 for k in ("attack_angle_deg", "club_path_deg", "face_angle_deg",
+                             "dynamic_loft_deg", "impact_toe_mm", "impact_high_mm")}
+    spec = tmp_path / "d.json"
+    spec.write_text(json.dumps({
+        "delivery": {"clubhead_speed_mps": 50.5, **zero, "attack_angle_deg": -1.3,
+                     "dynamic_loft_deg": 12.5},
+        "variability": {"clubhead_speed_mps": 1.0, **zero}}))
+    assert main(["dispersion", "--delivery", str(spec), "--shots", "10000", "--seed", "4",
+                 "--format", "json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    contact = default_contact_data()
+
+    def carry(v: float) -> float:
+        shot = launch_shot(DOC, DeliveryInput(v, math.radians(-1.3), 0.0, math.radians(12.5),
+                                              0.0), contact)
+        return float(fly(shot.impact.ball_velocity_m_s, shot.impact.ball_spin_rad_s, air(),
+                         contact).result.carry_m[0])
+    expected = norm.ppf(0.975) * 1.0 * (carry(51.0) - carry(50.0))
+    got = out["trajectory_dispersion_95ci"]["carry_dispersion_m"]
+    se = out["sampling"]["carry_m"]["half_width_95_standard_error"]
+    assert abs(got - expected) < 3.0 * se + 0.005 * expected, (got, expected, se)
+    assert out["trajectory_dispersion_95ci"]["lateral_dispersion_m"] < 0.05   # no face, no path
+
+
+def test_recommendation_confidence_is_the_closed_form_on_normal_ensembles():
+    """Carries N(210, 8) for the baseline and N(213, 8) for a candidate: the candidate wins,
+    the independent-shot probability is Φ(3/√128), the paired one (the same swings, a steady
+    +3 m) is 1 bounded to 1 − 1/n."""
+    import types
+
+    from interchange.fitting.recommend import recommendation
+    n = 40_000
+    z = np.random.default_rng(1).standard_normal(n)
+
+    def outcome(carry):
+        return types.SimpleNamespace(ensemble=types.SimpleNamespace(
+            carry_m=carry, lateral_m=np.zeros(n), shot_index=np.arange(n)))
+    clubs = [types.SimpleNamespace(ref="base"), types.SimpleNamespace(ref="cand")]
+    resolved = types.SimpleNamespace(baseline=clubs[0], clubs=clubs)
+    rows = [{"club_config_ref": "base"}, {"club_config_ref": "cand"}]
+    outcomes = {"base": outcome(210 + 8 * z), "cand": outcome(213 + 8 * z)}
+    club, ranking, conf = recommendation(resolved, rows, {"base": 210.0, "cand": 213.0},
+                                         outcomes, "carry", n)
+    assert club.ref == "cand" and ranking == ["cand", "base"]
+    assert conf["probability"] == pytest.approx(norm.cdf(3 / math.sqrt(128)), abs=0.01)
+    assert conf["paired_probability"] == 1.0
+    # the baseline best: compared with the runner-up, not with itself
+    _, _, conf = recommendation(resolved, rows, {"base": 214.0, "cand": 213.0}, outcomes,
+                                "carry", n)
+    assert conf["compared_with"] == "cand"
+    assert conf["probability"] == pytest.approx(1 - norm.cdf(3 / math.sqrt(128)), abs=0.01)
 
 
 def test_deviations_are_seeded():
@@ -262,10 +351,14 @@ def test_calibration_recovers_a_planted_player():
                       math.radians(1.0), 0.008, 0.006])
     shots = centre + np.random.default_rng(7).standard_normal((10, 7)) * sigma
     cal = calibrate(simulated, player, ShotTable(shots, np.full((10, 5), np.nan)))
+    assert np.all(np.isfinite(cal.standard_errors))
     z = (cal.values - truth) / cal.standard_errors
     assert np.all(np.abs(z) < 3.0), dict(zip([p.name for p in params], z, strict=True))
-    assert cal.identified()[0]                       # the drive scale, at least
-    assert abs(cal.residuals).max() < 0.2            # the six-parameter fit of seven means
+    assert all(cal.identified())
+    # the errors are the scatter's: each well below a tenth of its range, none vanishing
+    ranges = np.array([p.range for p in params])
+    assert np.all(cal.standard_errors > 1e-3 * ranges)
+    assert abs(cal.residuals).max() < 0.2            # six parameters for seven means
 
 
 # --- the report -----------------------------------------------------------------------------
@@ -323,7 +416,20 @@ def test_report_validates_and_two_processes_give_the_same_bytes(small_report):
     import hashlib
     assert prov["inputs_sha256"]["session"] == hashlib.sha256(
         (tmp / "small-session.json").read_bytes()).hexdigest()
-    assert 0.0 < model.recommendation.confidence_level < 1.0
+    # every club is swung by the calibrated player: the baseline's delivery is the fit's
+    base = json.loads(first)["candidate_comparison"][0]["delivery_at_impact"]
+    residuals = ext["calibration"]["residuals"]
+    assert base["clubhead_speed_mps"] == residuals["clubhead_speed_mps"]["simulated"]
+    assert base["attack_angle_deg"] == pytest.approx(residuals["attack_angle_deg"]["simulated"],
+                                                     abs=1e-12)
+    data = REPO / "interchange" / "ball" / "data"
+    assert prov["data_sha256"] == {f"interchange.ball.data/{name}": hashlib.sha256(
+        (data / name).read_bytes()).hexdigest() for name in ("impact.toml", "aero_models.toml")}
+    conf = ext["confidence"]
+    assert model.recommendation.confidence_level == conf["probability"]
+    assert conf["compared_with"] != conf["recommended"]
+    assert conf["compared_with"] in ("own_driver_D2", "loft_plus1")
+    assert 0.0 <= conf["paired_probability"] <= 1.0
 
 
 def test_gradient_signs_are_the_physics(small_report):
@@ -357,31 +463,139 @@ def test_heavier_head_slows_the_counterfactual_swing():
     assert heavier.impact_time_s > case.run.impact_time_s
 
 
+def _browser():
+    """Debian's chromium driven by Selenium through Debian's chromedriver (both installed by
+    .ci/run; nothing downloaded)."""
+    required = "chromium" in os.environ.get("INTERCHANGE_REQUIRE", "")
+    missing = [p for p in ("/usr/bin/chromium", "/usr/bin/chromedriver") if not Path(p).exists()]
+    try:
+        from selenium import webdriver
+        from selenium.webdriver.chrome.service import Service
+    except ImportError as exc:
+        missing.append(f"selenium ({exc})")
+    if missing:
+        if required:
+            pytest.fail(f"the browser test is required in this run but {missing} are missing")
+        pytest.skip(f"{missing} not installed")
+    os.environ["SE_OFFLINE"] = "true"   # Selenium Manager must not look for a driver online
+    options = webdriver.ChromeOptions()
+    options.binary_location = "/usr/bin/chromium"
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                 "--no-first-run", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--window-size=1200,1600"):
+        options.add_argument(flag)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
+
+
+def _pixels_near(png: bytes, hex_colour: str, tolerance: float = 0.06) -> int:
+    from io import BytesIO
+
+    import matplotlib.image
+    image = matplotlib.image.imread(BytesIO(png), format="png")[..., :3]
+    rgb = np.array([int(hex_colour[i:i + 2], 16) / 255 for i in (1, 3, 5)])
+    return int((np.abs(image - rgb).max(axis=2) < tolerance).sum())
+
+
 def test_report_page_draws_in_a_headless_browser(small_report):
-    tmp, _ = small_report
+    """The page is self-contained, renders with no console error, and its landing chart has
+    drawn: Plotly's figure holds a scatter and an ellipse per club, and the screenshot of the
+    chart shows each club's colour."""
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.support.ui import WebDriverWait
+    tmp, (first, _) = small_report
     page = tmp / "report.html"
     text = page.read_text(encoding="utf-8")
-    assert "<script src=" not in text and "<link " not in text   # self-contained
-    browser = shutil.which("chromium")
-    if browser is None:
-        if "chromium" in os.environ.get("INTERCHANGE_REQUIRE", ""):
-            pytest.fail("chromium is required in this run (INTERCHANGE_REQUIRE)")
-        pytest.skip("chromium is not installed")
-    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-             "--disable-background-networking", "--disable-component-update", "--disable-sync",
-             f"--user-data-dir={tmp / 'profile'}", "--virtual-time-budget=10000"]
-    dom = subprocess.run([browser, *flags, "--enable-logging=stderr", "--v=0", "--dump-dom",
-                          page.as_uri()], capture_output=True, text=True, timeout=120)
-    assert dom.returncode == 0, dom.stderr[-2000:]
-    assert 'class="main-svg"' in dom.stdout          # Plotly drew the landing chart
-    assert "scatterlayer" in dom.stdout or "gl-container" in dom.stdout
-    console_errors = [line for line in dom.stderr.splitlines()
-                      if "CONSOLE" in line and ("Error" in line or "error" in line)]
-    assert not console_errors, console_errors
-    shot = tmp / "report.png"
-    done = subprocess.run([browser, *flags, f"--screenshot={shot}", "--window-size=1200,1400",
-                           page.as_uri()], capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0 and shot.stat().st_size > 20_000
+    assert "<script src=" not in text and "<link " not in text   # nothing fetched
+    clubs = len(json.loads(first)["candidate_comparison"])
+    driver = _browser()
+    try:
+        driver.get(page.as_uri())
+        WebDriverWait(driver, 60).until(lambda d: d.execute_script(
+            "return document.querySelectorAll('#landing-chart .main-svg').length") > 0)
+        traces = driver.execute_script(
+            "return document.getElementById('landing-chart').data.length")
+        assert traces == 2 * clubs
+        points = driver.execute_script(
+            "return document.querySelectorAll('#landing-chart .scatterlayer .point').length")
+        assert points > 1000 * clubs
+        errors = [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
+        assert not errors, errors
+        chart = driver.find_element(By.ID, "landing-chart").screenshot_as_png
+        (tmp / "landing-chart.png").write_bytes(chart)
+        assert driver.find_element(By.ID, "recommendation").text.startswith("Recommendation")
+    finally:
+        driver.quit()
+    for colour in ("#1f77b4", "#d62728")[:clubs]:   # the first two clubs' colours
+        assert _pixels_near(chart, colour) > 200, colour
+
+
+def test_calibrate_command_reports_the_fit_and_its_identifiability(tmp_path, capsys):
+    pytest.importorskip("mujoco")
+    from interchange.cli import main
+    session = _small_session(tmp_path)
+    assert main(["calibrate", str(session), "--format", "json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    names = [p["name"] for p in out["parameters"]]
+    assert names == ["drive_scale", "ball_forward_mm"]
+    # two parameters for seven quantities: the speed is matched to a small fraction of its scale
+    assert abs(out["residuals"]["clubhead_speed_mps"]["normalised"]) < 0.1
+    assert len(out["identifiability"]["singular_values"]) == 2
+    assert main(["calibrate", str(session)]) == 0
+    text = capsys.readouterr().out
+    assert "drive_scale" in text and "identified" in text
+
+
+def test_a_parameter_pointing_nowhere_is_named(tmp_path, capsys):
+    from interchange.cli import main
+    data = json.loads(_small_session(tmp_path).read_text())
+    data["calibration"]["parameters"][1]["targets"][0]["pointer"] = "/ball/centre_mm/7"
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(data))
+    assert main(["calibrate", str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert "/calibration/parameters/1/targets/0/pointer" in err and "/ball/centre_mm/7" in err
+
+
+@pytest.mark.parametrize("edit, pointer", [
+    (("simulation", {"aero_model": "nope"}), "/simulation/aero_model"),
+    (("simulation", {"backend": "nope"}), "/simulation/backend"),
+])
+def test_unknown_engine_or_model_is_refused_before_any_swing(tmp_path, capsys, edit, pointer):
+    from interchange.cli import main
+    data = example_json(FS)
+    data[edit[0]] = edit[1]
+    session = tmp_path / "s.json"
+    session.write_text(json.dumps(data))
+    assert main(["report", str(session)]) == 1
+    assert pointer in capsys.readouterr().err
+
+
+def test_a_club_of_the_other_hand_is_refused(tmp_path, capsys):
+    from interchange.cli import main
+    other = example_json("golf-club/fitting-document/v1")
+    other["metadata"]["handedness"] = "left"
+    data = example_json(FS)
+    data["candidates"][2] = {"club_config_ref": "lefty", "document": other}
+    session = tmp_path / "s.json"
+    session.write_text(json.dumps(data))
+    assert main(["report", str(session)]) == 1
+    assert "/candidates/2/document: a left-handed club" in capsys.readouterr().err
+
+
+def test_dispersion_delivery_file_is_range_checked(tmp_path, capsys):
+    from interchange.cli import main
+    zero = {q: 0.0 for q in ("clubhead_speed_mps", "attack_angle_deg", "club_path_deg",
+                             "face_angle_deg", "dynamic_loft_deg", "impact_toe_mm",
+                             "impact_high_mm")}
+    spec = tmp_path / "d.json"
+    spec.write_text(json.dumps({"delivery": zero, "variability": zero}))
+    assert main(["dispersion", "--delivery", str(spec)]) == 1
+    assert "/delivery/clubhead_speed_mps" in capsys.readouterr().err
+    spec.write_text(json.dumps({"delivery": {**zero, "clubhead_speed_mps": 45},
+                                "variability": {**zero, "face_angle_deg": True}}))
+    assert main(["dispersion", "--delivery", str(spec)]) == 1
+    assert "/variability/face_angle_deg: must be a number" in capsys.readouterr().err
 
 
 def test_report_of_a_bad_session_exits_1_and_writes_nothing(tmp_path, capsys):

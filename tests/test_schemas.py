@@ -10,8 +10,9 @@ from interchange.errors import DocumentError
 from interchange.wire.validation import SCHEMA_FILES, schema_for
 from tests.conftest import delete_at, example_json, set_at
 
-FD, DT, FR, PL = ("golf-club/fitting-document/v1", "swing-sim/delivery-trajectory/v1",
-                  "golf-club/fitting-report/v1", "swing-sim/player/v1")
+FD, DT, FR, PL, FS = ("golf-club/fitting-document/v1", "swing-sim/delivery-trajectory/v1",
+                      "golf-club/fitting-report/v1", "swing-sim/player/v1",
+                      "golf-club/fitting-session/v1")
 S = "/shaft/ei_profile_samples"
 T = "/trajectory_samples"
 C = "/candidate_comparison/0"
@@ -230,6 +231,50 @@ MUTATIONS = {
         ("ball centre of four", ("set", "/ball/centre_mm", [0, 0, 21.335, 1]), "/ball/centre_mm"),
         ("unknown top-level field", ("set", "/club", {}), "/club"),
     ],
+    FS: [
+        ("fewer than three shots", ("set", "/shots", []), "/shots"),
+        ("speed zero", ("set", "/shots/0/clubhead_speed_mps", 0), "/shots/0/clubhead_speed_mps"),
+        ("impact off the face", ("set", "/shots/1/impact_location_face_mm/horizontal_toe_heel",
+                                 55), "/shots/1/impact_location_face_mm/horizontal_toe_heel"),
+        ("spin negative", ("set", "/shots/2/spin_rate_rpm", -5), "/shots/2/spin_rate_rpm"),
+        ("unknown shot field", ("set", "/shots/0/carry_m", 200), "/shots/0/carry_m"),
+        ("delivery field missing", ("del", "/shots/0/dynamic_loft_deg"),
+         "/shots/0/dynamic_loft_deg"),
+        ("objective total", ("set", "/objective/kind", "total"), "/objective/kind"),
+        ("score without weights", ("set", "/objective", {"kind": "score"}), "/objective/weights"),
+        ("unknown weight", ("set", "/objective/weights", {"spin": 1}), "/objective/weights/spin"),
+        ("empty changes", ("set", "/candidates/0/changes", {}), "/candidates/0/changes"),
+        ("both document and changes", ("set", "/candidates/1/document", "x.json"),
+         "/candidates/1"),
+        ("head mass change beyond 50 g", ("set", "/candidates/1/changes/head_mass_delta_g", 80),
+         "/candidates/1/changes/head_mass_delta_g"),
+        ("EI scale zero", ("set", "/candidates/2/changes/ei_scale", 0),
+         "/candidates/2/changes/ei_scale"),
+        ("hosel delta beyond 15 deg", ("set", "/candidates/0/changes/hosel_setting/lie_delta_deg",
+                                       20), "/candidates/0/changes/hosel_setting/lie_delta_deg"),
+        ("reference reused", ("set", "/candidates/0/club_config_ref", "own_driver_D2"),
+         "/candidates/0/club_config_ref"),
+        ("seed negative", ("set", "/seed", -1), "/seed"),
+        ("seed not an integer", ("set", "/seed", 1.5), "/seed"),
+        ("too few Monte Carlo shots", ("set", "/dispersion/shots", 10), "/dispersion/shots"),
+        ("handicap 60", ("set", "/player/handicap", 60), "/player/handicap"),
+        ("player missing", ("del", "/player"), "/player"),
+        ("altitude and pressure", ("set", "/conditions/pressure_pa", 90000),
+         "/conditions/pressure_pa"),
+        ("wind faster than 30 m/s", ("set", "/conditions/wind", {"speed_mps": 40, "from_deg": 0}),
+         "/conditions/wind/speed_mps"),
+        ("bounds reversed", ("set", "/calibration", {"parameters": [
+            {"name": "drive_scale", "unit": "1", "initial": 1, "lower": 1.2, "upper": 0.8,
+             "step": 0.01, "targets": [{"pointer": "/controls/torso_rotation/level_nm",
+                                        "mode": "scale"}]}]}),
+         "/calibration/parameters/0/lower"),
+        ("segments 1", ("set", "/simulation/segments", 1), "/simulation/segments"),
+        ("variability without the path", ("set", "/dispersion/variability", {
+            "clubhead_speed_mps": 1, "attack_angle_deg": 1, "face_angle_deg": 1,
+            "dynamic_loft_deg": 1, "impact_toe_mm": 1, "impact_high_mm": 1}),
+         "/dispersion/variability/club_path_deg"),
+        ("unknown top-level field", ("set", "/club", {}), "/club"),
+    ],
 }
 
 
@@ -239,7 +284,7 @@ def _apply(doc, edit):
     return delete_at(doc, edit[1])
 
 
-@pytest.mark.parametrize("version", [FD, DT, FR, PL])
+@pytest.mark.parametrize("version", [FD, DT, FR, PL, FS])
 def test_schema_is_valid_draft_2020_12_and_example_validates(version):
     schema = schema_for(version)
     jsonschema.Draft202012Validator.check_schema(schema)
@@ -250,7 +295,7 @@ def test_schema_is_valid_draft_2020_12_and_example_validates(version):
     assert type(model) is wire.FORMATS[version].model
 
 
-@pytest.mark.parametrize("version", [FD, DT, FR, PL])
+@pytest.mark.parametrize("version", [FD, DT, FR, PL, FS])
 def test_at_least_twenty_mutations_per_schema(version):
     assert len(MUTATIONS[version]) >= 20
 

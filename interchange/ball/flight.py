@@ -73,21 +73,26 @@ class _Derivatives:
 
     def __call__(self, pos: np.ndarray, vel: np.ndarray, spin: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray]:
-        rel = vel if self.still else vel - self.wind.velocity_m_s(pos[:, 2])
-        speed = np.sqrt(np.einsum("ij,ij->i", rel, rel))
+        """Accelerations and spin rates; every array component-major, shape (3, n)."""
+        rel = vel if self.still else vel - self.wind.velocity_m_s(pos[2]).T
+        speed = np.sqrt(rel[0] * rel[0] + rel[1] * rel[1] + rel[2] * rel[2])
         safe = np.where(speed > 0.0, speed, 1.0)
-        v_hat = rel / safe[:, None]
-        w_perp = spin - np.einsum("ij,ij->i", spin, v_hat)[:, None] * v_hat
-        w_perp_norm = np.sqrt(np.einsum("ij,ij->i", w_perp, w_perp))
+        v_hat = rel / safe
+        along = spin[0] * v_hat[0] + spin[1] * v_hat[1] + spin[2] * v_hat[2]
+        w_perp = spin - along * v_hat
+        w_perp_norm = np.sqrt(w_perp[0] * w_perp[0] + w_perp[1] * w_perp[1]
+                              + w_perp[2] * w_perp[2])
         s = self.r * w_perp_norm / safe
         re = self.re_per_speed * speed
         cd = self.model.drag(s, re, speed)
-        cl = np.where(w_perp_norm > 0.0, self.model.lift(s, re, speed), 0.0)
-        lift_dir = np.cross(w_perp / np.where(w_perp_norm > 0.0, w_perp_norm, 1.0)[:, None],
-                            v_hat)
-        acc = (self.q * speed * speed)[:, None] * (-cd[:, None] * v_hat + cl[:, None] * lift_dir)
-        acc[:, 2] -= self.g
-        spin_rate = -(self.decay.rate_per_s(speed, self.r))[:, None] * spin
+        spinning = w_perp_norm > 0.0
+        cl = np.where(spinning, self.model.lift(s, re, speed), 0.0)
+        u = w_perp / np.where(spinning, w_perp_norm, 1.0)
+        lift_dir = np.stack([u[1] * v_hat[2] - u[2] * v_hat[1], u[2] * v_hat[0] - u[0] * v_hat[2],
+                             u[0] * v_hat[1] - u[1] * v_hat[0]])
+        acc = (self.q * speed * speed) * (cl * lift_dir - cd * v_hat)
+        acc[2] -= self.g
+        spin_rate = -self.decay.rate_per_s(speed, self.r) * spin
         return acc, spin_rate
 
 
@@ -147,13 +152,15 @@ def simulate_flights(velocity_m_s: np.ndarray, spin_rad_s: np.ndarray, ball: Bal
     path = {"time_s": [0.0], "position_m": [pos[0].copy()], "velocity_m_s": [vel[0].copy()],
             "spin_rad_s": [spin[0].copy()]} if keep_path else None
     t, active = 0.0, np.flatnonzero(~landed)
+    # The active shots' state, component-major (3, m): the arithmetic runs on contiguous rows,
+    # and the arrays are compacted only when a shot lands.
+    p, v, w = pos[active].T.copy(), vel[active].T.copy(), spin[active].T.copy()
     while active.size:
         if t > MAX_FLIGHT_S:
             raise AnalysisError(f"a ball is still in the air after {MAX_FLIGHT_S:g} s")
-        p, v, w = pos[active], vel[active], spin[active]
         a1, s1 = f(p, v, w)
-        a2, s2 = f(p + 0.5 * h * v, v + 0.5 * h * a1, w + 0.5 * h * s1)
         v2 = v + 0.5 * h * a1
+        a2, s2 = f(p + 0.5 * h * v, v2, w + 0.5 * h * s1)
         v3 = v + 0.5 * h * a2
         a3, s3 = f(p + 0.5 * h * v2, v3, w + 0.5 * h * s2)
         v4 = v + h * a3
@@ -161,34 +168,39 @@ def simulate_flights(velocity_m_s: np.ndarray, spin_rad_s: np.ndarray, ball: Bal
         p_new = p + h / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
         v_new = v + h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
         w_new = w + h / 6.0 * (s1 + 2 * s2 + 2 * s3 + s4)
-        turning = (v[:, 2] > 0.0) & (v_new[:, 2] <= 0.0)
+        turning = (v[2] > 0.0) & (v_new[2] <= 0.0)
         if turning.any():
             idx = active[turning]
             out["apex"][idx] = np.maximum(out["apex"][idx], _apex(
-                h, p[turning, 2], v[turning, 2], p_new[turning, 2], v_new[turning, 2]))
-        down = p_new[:, 2] < 0.0
-        if down.any():
+                h, p[2, turning], v[2, turning], p_new[2, turning], v_new[2, turning]))
+        down = p_new[2] < 0.0
+        any_down = bool(down.any())
+        if any_down:
             idx = active[down]
-            u = _crossing(h, p[down, 2], v[down, 2], p_new[down, 2], v_new[down, 2])
+            u = _crossing(h, p[2, down], v[2, down], p_new[2, down], v_new[2, down])
             for axis in range(3):
-                value, slope = _hermite(h, p[down, axis], v[down, axis], p_new[down, axis],
-                                        v_new[down, axis], u)
+                value, slope = _hermite(h, p[axis, down], v[axis, down], p_new[axis, down],
+                                        v_new[axis, down], u)
                 out["landing"][idx, axis] = value
                 out["land_vel"][idx, axis] = slope
             out["landing"][idx, 2] = 0.0
-            out["land_spin"][idx] = w[down] + u[:, None] * (w_new[down] - w[down])
+            out["land_spin"][idx] = (w[:, down] + u * (w_new[:, down] - w[:, down])).T
             out["time"][idx] = t + u * h
-        pos[active], vel[active], spin[active] = p_new, v_new, w_new
         t += h
         if path is not None and not landed[0] and active[0] == 0:
             # The first shot's state after this step, or at its landing within it.
             sample = ((out["time"][0], out["landing"][0], out["land_vel"][0], out["land_spin"][0])
-                      if down[0] else (t, p_new[0], v_new[0], w_new[0]))
+                      if down[0] else (t, p_new[:, 0], v_new[:, 0], w_new[:, 0]))
             for key, value in zip(("time_s", "position_m", "velocity_m_s", "spin_rad_s"), sample,
                                   strict=True):
                 path[key].append(np.array(value, float))
-        landed[active[down]] = True
-        active = active[~down]
+        if any_down:
+            landed[active[down]] = True
+            keep = ~down
+            active = active[keep]
+            p, v, w = p_new[:, keep], v_new[:, keep], w_new[:, keep]
+        else:
+            p, v, w = p_new, v_new, w_new
     land = out["landing"]
     lv = out["land_vel"]
     horizontal = np.hypot(lv[:, 0], lv[:, 1])

@@ -17,8 +17,9 @@ monotone and
     dW/dτ = u_n σ/r,   dJ_t/dτ = −μ ŝ σ/r,
 
 all regular as σ → 0 (the direction θ settles while the slip vanishes, which in p is the
-singular end of the slide). Classical RK4 in τ from ln σ₀ to ln(10⁻⁹ σ₀) (the scalar solver's
-stop), then the rolling phase exactly, as in the scalar solver.
+singular end of the slide). Classical RK4 in τ from ln σ₀ to ln(10⁻⁹ |u₀|) (the scalar solver's
+stop: 10⁻⁹ of the initial contact speed), then the rolling phase exactly, as in the scalar
+solver.
 """
 
 from __future__ import annotations
@@ -34,8 +35,8 @@ from interchange.ball.impact import GRAZING, solve_impact
 
 __all__ = ["BatchImpact", "solve_impacts", "RK4_STEPS"]
 
-#: RK4 steps over the slide's 20.7 units of ln σ (tests/test_impact.py: within 1e-6 of the scalar
-#: solver's ball velocity and spin).
+#: RK4 steps over the slide's ~21 units of ln σ (tests/test_fitting.py: within 1e-6 of the
+#: scalar solver's ball velocity and spin; 1e-7 measured).
 RK4_STEPS = 160
 _STOP = 1e-9
 

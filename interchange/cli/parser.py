@@ -265,7 +265,9 @@ def _add_fitting_commands(sub) -> None:
     q.add_argument("--columns", metavar="MAP.toml", help="extra header map (columns.toml form)")
     q.add_argument("--units", choices=("imperial", "metric"),
                    help="units of columns whose header and units row give none")
-    q.add_argument("--into", metavar="SESSION", help="write SESSION with its shots replaced")
+    q.add_argument("--into", metavar="SESSION", help="output SESSION with its shots replaced "
+                                                     "(to -o FILE, or stdout); SESSION itself "
+                                                     "is not changed")
     q.add_argument("-o", "--output", metavar="FILE", help="write the JSON here")
     _add_format(q)
     q.set_defaults(handler=fitting_commands.cmd_shots_import)

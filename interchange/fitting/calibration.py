@@ -2,7 +2,7 @@
 baseline delivery matches the measured mean delivery (docs/fitting.md, "Calibration").
 
 * **Parameters.** Each moves numbers of the player document named by JSON pointers, by scale or
-  offset (:func:`apply_parameters`); the default seven are :data:`DEFAULT_PARAMETERS`.
+  offset (:func:`apply_parameters`); the default six are :data:`DEFAULT_PARAMETERS`.
 * **Loss.** Half the sum of squared normalised residuals over the seven delivery quantities,
   r_i = (simulated_i − measured mean_i) / s_i with s_i² = σ_i²/n + a_i² (σ_i the shots'
   standard deviation, n their count, a_i the monitor's declared accuracy): a χ²/2 when the
@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -54,10 +55,12 @@ def _target(pointer: str, mode: str = "offset") -> dict[str, str]:
     return {"pointer": pointer, "mode": mode}
 
 
-#: The default calibration: six parameters that move the delivery in the bundled golfer, all
-#: identified from the seven measured quantities (docs/fitting.md has the measured Jacobian:
-#: with the ball's distance from the golfer as a seventh, the forearm roll, the tee height and
-#: that distance trade off through the impact location and none is identified).
+#: The default calibration: six parameters that move the delivery in the bundled golfer, each
+#: with a standard error under a tenth of its range on the bundled golfer's Jacobian with
+#: twelve shots' scatter (docs/fitting.md; the late wrist torque is the weakest, and at the
+#: bundled session's fit just misses). With the ball's distance from the golfer as a seventh,
+#: the forearm roll, the tee height and that distance trade off through the impact location
+#: and none is identified.
 DEFAULT_PARAMETERS: list[dict[str, Any]] = [
     {"name": "drive_scale", "unit": "1", "initial": 1.0, "lower": 0.7, "upper": 1.3,
      "step": 0.01, "targets": [_target("/controls/torso_rotation/level_nm", "scale"),
@@ -156,8 +159,8 @@ def loss_scales(table: ShotTable, accuracy: dict[str, float] | None = None) -> n
 class DeliveryFunction:
     """Simulated delivery (SI, 7) as a function of the parameters, each point swung once."""
 
-    def __init__(self, swing_delivery, player_json: dict[str, Any], params: list[Parameter],
-                 max_swings: int) -> None:
+    def __init__(self, swing_delivery: Callable[[Player], np.ndarray],
+                 player_json: dict[str, Any], params: list[Parameter], max_swings: int) -> None:
         self._swing, self._player, self._params = swing_delivery, player_json, params
         self._cache: dict[tuple[float, ...], np.ndarray] = {}
         self.max_swings = max_swings
@@ -266,7 +269,8 @@ def _errors(jac: np.ndarray) -> np.ndarray:
     return np.sqrt(np.diag(np.linalg.inv(jtj)))
 
 
-def calibrate(swing_delivery, player_json: dict[str, Any], table: ShotTable,
+def calibrate(swing_delivery: Callable[[Player], np.ndarray], player_json: dict[str, Any],
+              table: ShotTable,
               declared_params: Any = None, accuracy: dict[str, float] | None = None,
               max_swings: int = 120) -> Calibration:
     """Fit the parameters (module docstring); ``swing_delivery(player)`` gives the simulated
@@ -292,10 +296,12 @@ def calibrate(swing_delivery, player_json: dict[str, Any], table: ShotTable,
         state["x"], state["r"] = x.copy(), residual(x)
         return state["J"]
 
+    # The swing budget is the DeliveryFunction's (residual and Jacobian swings alike).
     result = least_squares(residual, x0, jac=jac, bounds=(lower, upper), method="trf",
                            x_scale=np.array([p.step for p in params]), xtol=1e-10, ftol=1e-12,
-                           gtol=1e-12, max_nfev=max_swings)
+                           gtol=1e-12, max_nfev=10 * max_swings)
     x = result.x
+    f.max_swings += len(params)   # the identifiability Jacobian at the fit, beyond the budget
     j_fit = f.jacobian(x) / scales[:, None]
     ranges = np.array([p.range for p in params])
     _, s, vt = np.linalg.svd(j_fit * ranges, full_matrices=False)

@@ -4,8 +4,9 @@ delivery (docs/fitting.md, "Dispersion").
 * **Deviations.** δ ~ N(0, Σ) over the seven delivery quantities (speed, attack, path, face,
   dynamic loft, toe, high), Σ the measured shots' sample covariance or the declared standard
   deviations; drawn as δ = Z Lᵀ with Z standard normals from numpy's PCG64 seeded by the
-  session's seed and L = V √Λ from Σ's eigen-decomposition. Every club gets the same Z (common
-  random numbers: the clubs are compared on the same swings).
+  session's seed and L Σ's Cholesky factor (for a singular Σ, V √Λ of its eigen-decomposition,
+  Λ clipped at 0). Every club gets the same Z (common random numbers: the clubs are compared on
+  the same swings).
 * **Heads.** The nominal head at impact (the club's simulated swing: orientation, CG velocity,
   ω) is moved to each sampled delivery: the face normal is turned about the horizontal line
   normal to it by δ loft and about the vertical by δ face (the roll about the normal, hence
@@ -41,7 +42,7 @@ from interchange.errors import AnalysisError
 
 __all__ = ["deviations", "sample_heads", "ShotEnsemble", "fly_ensemble", "half_width_95",
            "quantile_standard_error", "ensemble_statistics", "MISS_RADIUS_M", "CHI2_2_95",
-           "probability_greater"]
+           "probability_greater", "paired_probability_greater"]
 
 MISS_RADIUS_M = 0.040
 CHI2_2_95 = 5.991464547107979
@@ -51,8 +52,11 @@ _Z95 = 1.959963984540054
 def deviations(covariance: np.ndarray, count: int, seed: int) -> np.ndarray:
     """(count, 7) zero-mean normal deviations with ``covariance`` (module docstring)."""
     cov = 0.5 * (np.asarray(covariance, float) + np.asarray(covariance, float).T)
-    lam, v = np.linalg.eigh(cov)
-    root = v * np.sqrt(np.clip(lam, 0.0, None))
+    try:
+        root = np.linalg.cholesky(cov)
+    except np.linalg.LinAlgError:   # singular: a quantity that does not vary
+        lam, v = np.linalg.eigh(cov)
+        root = v * np.sqrt(np.clip(lam, 0.0, None))
     z = np.random.Generator(np.random.PCG64(seed)).standard_normal((count, cov.shape[0]))
     return z @ root.T
 
@@ -104,6 +108,8 @@ class ShotEnsemble:
     spin_rad_s: np.ndarray
     misses: int
     scalar_impacts: int
+    #: Which of the sampled deviations each shot is (the struck ones, in order).
+    shot_index: np.ndarray | None = None
 
 
 def fly_ensemble(head: HeadAtImpact, nominal: np.ndarray, delta: np.ndarray, air: Air,
@@ -116,6 +122,7 @@ def fly_ensemble(head: HeadAtImpact, nominal: np.ndarray, delta: np.ndarray, air
     impact = solve_impacts(head, rot[keep], v_cg[keep], omega[keep], toe[keep], high[keep],
                            contact)
     struck = ~impact.miss
+    index = np.flatnonzero(keep)[struck]
     v, w = impact.ball_velocity_m_s[struck], impact.ball_spin_rad_s[struck]
     if v.shape[0] < 2:
         raise AnalysisError("fewer than two sampled shots struck the ball")
@@ -124,7 +131,7 @@ def fly_ensemble(head: HeadAtImpact, nominal: np.ndarray, delta: np.ndarray, air
     return ShotEnsemble(flights.carry_m, flights.lateral_m, flights.peak_height_m,
                         flights.descent_angle_rad, np.linalg.norm(v, axis=1),
                         np.linalg.norm(w, axis=1), int(off_face.sum() + impact.miss.sum()),
-                        int(impact.scalar.sum()))
+                        int(impact.scalar.sum()), index)
 
 
 def half_width_95(x: np.ndarray) -> float:
@@ -172,6 +179,17 @@ def ensemble_statistics(e: ShotEnsemble) -> dict[str, Any]:
                        "definition": "the 95 % ellipse of a normal fit to the landing points "
                                      "(lateral, carry): χ²₂(0.95) = 5.991 on their covariance"},
     }
+
+
+def paired_probability_greater(x: np.ndarray, ix: np.ndarray, y: np.ndarray,
+                               iy: np.ndarray) -> float:
+    """P(X > Y) over the sampled swings both ensembles struck (ties count half): the same
+    deviation for both clubs (common random numbers)."""
+    common, jx, jy = np.intersect1d(ix, iy, assume_unique=True, return_indices=True)
+    if common.size == 0:
+        return math.nan
+    a, b = x[jx], y[jy]
+    return float(((a > b) + 0.5 * (a == b)).mean())
 
 
 def probability_greater(x: np.ndarray, y: np.ndarray) -> float:

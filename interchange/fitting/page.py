@@ -8,12 +8,13 @@ from __future__ import annotations
 import html
 import json
 import math
+from typing import Any
 
 import numpy as np
 
 from interchange.errors import UsageError
 
-__all__ = ["report_page", "POINTS_PER_CLUB"]
+__all__ = ["report_page", "POINTS_PER_CLUB", "require_plotly"]
 
 #: Landing spots drawn per club (the first of the ensemble; the ellipse uses them all).
 POINTS_PER_CLUB = 1500
@@ -36,13 +37,20 @@ def _table(headers: list[str], rows: list[list[str]]) -> str:
     return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
 
 
-def report_page(run) -> bytes:
-    """The page of a :class:`~interchange.fitting.report.FittingRun`."""
+def require_plotly() -> Any:
+    """plotly.graph_objects, or a usage error saying how to install it (checked before a
+    report runs, so a missing library costs no simulation and writes nothing)."""
     try:
         import plotly.graph_objects as go
     except ImportError as exc:
         raise UsageError(f"--html needs plotly (pip install 'interchange-golf[plot]'): {exc}"
                          ) from None
+    return go
+
+
+def report_page(run: Any) -> bytes:
+    """The page of a :class:`~interchange.fitting.report.FittingRun`."""
+    go = require_plotly()
     report = json.loads(run.report_bytes())
     ext = report["extensions"]["interchange"]
     figure = go.Figure()
@@ -57,7 +65,7 @@ def report_page(run) -> bytes:
     for i, c in enumerate(report["candidate_comparison"]):
         ref, colour = c["club_config_ref"], _COLOURS[i % len(_COLOURS)]
         e = run.outcomes[ref].ensemble
-        figure.add_trace(go.Scattergl(
+        figure.add_trace(go.Scatter(
             x=e.lateral_m[:POINTS_PER_CLUB].round(2).tolist(),
             y=e.carry_m[:POINTS_PER_CLUB].round(2).tolist(), mode="markers", name=ref,
             legendgroup=ref, marker={"size": 3, "color": colour, "opacity": 0.35}))
@@ -70,18 +78,23 @@ def report_page(run) -> bytes:
                          template="plotly_white", height=640,
                          xaxis={"scaleanchor": "y", "scaleratio": 1})
     chart = figure.to_html(full_html=False, include_plotlyjs=True, div_id="landing-chart")
+    conf = ext["confidence"]
     rows = []
     for c in report["candidate_comparison"]:
         d, b, t = c["delivery_at_impact"], c["ball_launch"], c["trajectory_dispersion_95ci"]
-        rows.append([c["club_config_ref"], f"{d['clubhead_speed_mps']:.2f}",
+        mark = (" (baseline)" if c is report["candidate_comparison"][0] else "") + (
+            " ★" if c["club_config_ref"] == conf["recommended"] else "")
+        rows.append([c["club_config_ref"] + mark, f"{d['clubhead_speed_mps']:.2f}",
                      f"{d['attack_angle_deg']:+.2f}", f"{d['club_path_deg']:+.2f}",
                      f"{d['face_angle_deg']:+.2f}", f"{d['dynamic_loft_deg']:.2f}",
                      f"{b['ball_speed_mps']:.2f}", f"{b['launch_angle_deg']:.2f}",
                      f"{b['spin_rate_rpm']:.0f}", f"{b['spin_axis_tilt_deg']:+.2f}",
                      f"{t['mean_carry_m']:.1f} ± {t['carry_dispersion_m']:.1f}",
-                     f"{t['mean_lateral_m']:+.1f} ± {t['lateral_dispersion_m']:.1f}"])
+                     f"{t['mean_lateral_m']:+.1f} ± {t['lateral_dispersion_m']:.1f}",
+                     f"{ext['candidates'][c['club_config_ref']]['sampling']['misses']}"])
     table = _table(["club", "speed m/s", "attack °", "path °", "face °", "loft °", "ball m/s",
-                    "launch °", "spin rpm", "axis °", "carry m (±95 %)", "lateral m (±95 %)"],
+                    "launch °", "spin rpm", "axis °", "carry m (±95 %)", "lateral m (±95 %)",
+                    "missed the face"],
                    rows)
     grads = _table(["club", "dCarry/dHeadMass m/g", "dCarry/dEI m per 1 %", "dSpin/dLoft rpm/°",
                     "dLaunch/dLoft °/°"],
@@ -90,7 +103,6 @@ def report_page(run) -> bytes:
                        "dSpin_dLoft_rpm_per_deg", "dLaunch_dLoft_deg_per_deg")]
                     for c in report["candidate_comparison"]])
     rec = report["optimal_recommendation"]
-    conf = ext["confidence"]
     prov = ext["provenance"]
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
@@ -107,7 +119,8 @@ padding:1em;border-left:4px solid #2ca02c}}</style></head><body>
 <p>{html.escape(rec['selected_head'])}; {html.escape(rec['selected_shaft'])};
 hosel {html.escape(rec['hosel_setting'])}.</p>
 <p>Predicted carry gain {rec['predicted_carry_gain_m']:+.2f} m; lateral dispersion
-{-rec['predicted_dispersion_reduction_pct']:+.1f} %. {html.escape(conf['statement'])}.</p></div>
+{-rec['predicted_dispersion_reduction_pct']:+.1f} %. {html.escape(conf['statement'][:1].upper()
+                                                   + conf['statement'][1:])}.</p></div>
 {chart}
 <h2>Delivery, launch and flight</h2>{table}
 <h2>Sensitivity gradients</h2>{grads}

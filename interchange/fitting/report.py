@@ -9,14 +9,17 @@ seeded, and the report holds no time stamp.
 
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass
+from importlib import resources
 from typing import Any
 
 import numpy as np
 
 from interchange import __version__, wire
-from interchange.ball.aero import default_model_name
+from interchange.backends.base import REGISTRY
+from interchange.ball.aero import default_model_name, model_names
 from interchange.ball.contact_data import default_contact_data
 from interchange.ball.launch import RPM_PER_RAD_S
 from interchange.ball.shot import IMPACT_MODEL, fly, swing_shot
@@ -39,6 +42,7 @@ from interchange.wire.models._mapping import thaw
 from interchange.wire.models.fitting_document import FittingDocument
 from interchange.wire.models.fitting_report import FittingReport
 from interchange.wire.models.fitting_session import QUANTITIES
+from interchange.wire.models.player import Player
 
 __all__ = ["FittingRun", "run_calibration", "run_report", "variability_covariance",
            "DEFAULT_SHOTS", "session_settings"]
@@ -57,8 +61,16 @@ class SessionSettings:
 
 
 def session_settings(resolved: ResolvedSession) -> SessionSettings:
+    """The session's engine, resolution, model, shots, seed and swing budget (defaults filled),
+    the engine and the model checked before anything runs."""
     s = resolved.session
     sim, disp, cal = s.simulation, s.dispersion, s.calibration
+    if sim and sim.backend and sim.backend not in REGISTRY:
+        raise InterchangeError(f"{resolved.source}: /simulation/backend: unknown backend "
+                               f"{sim.backend!r} (known: {', '.join(REGISTRY)})")
+    if sim and sim.aero_model and sim.aero_model not in model_names():
+        raise InterchangeError(f"{resolved.source}: /simulation/aero_model: unknown model "
+                               f"{sim.aero_model!r} (known: {', '.join(model_names())})")
     return SessionSettings(
         backend=(sim.backend if sim and sim.backend else "mujoco"),
         segments=int(sim.segments) if sim and sim.segments else SWING_SEGMENTS,
@@ -79,12 +91,17 @@ def run_calibration(resolved: ResolvedSession, settings: SessionSettings | None 
     cal = resolved.session.calibration
     table = shot_table(resolved.session)
 
-    def simulated(player) -> np.ndarray:
+    def simulated(player: Player) -> np.ndarray:
         return delivery_vector(_case(resolved, settings, player).run)
-    return calibrate(simulated, wire.to_json(resolved.player), table,
-                     cal.parameters if cal else None,
-                     thaw(cal.monitor_accuracy) if cal and cal.monitor_accuracy else None,
-                     settings.max_swings)
+    declared = cal.parameters if cal else None
+    try:
+        return calibrate(simulated, wire.to_json(resolved.player), table, declared,
+                         thaw(cal.monitor_accuracy) if cal and cal.monitor_accuracy else None,
+                         settings.max_swings)
+    except InterchangeError as exc:
+        hint = ("" if declared is not None else " (the default parameters name the bundled "
+                "player's control profiles; declare /calibration/parameters for another)")
+        raise type(exc)(f"{resolved.source}: {exc}{hint}") from None
 
 
 def variability_covariance(resolved: ResolvedSession, table: ShotTable) -> tuple[np.ndarray, str]:
@@ -144,6 +161,33 @@ def _measured_launch_check(resolved: ResolvedSession, table: ShotTable,
                                              "predicted": predicted[k][0] * predicted[k][1],
                                              "difference": (predicted[k][0] - v) * predicted[k][1]}
                            for k, v in measured.items()}}
+
+
+def _sigma_uncertainty(resolved: ResolvedSession, table: ShotTable) -> dict[str, Any] | None:
+    """How well n measured shots know their σ: a normal sample's standard deviation has the
+    relative standard error 1/√(2(n − 1)); every half-width scales with σ."""
+    d = resolved.session.dispersion
+    if d is not None and d.variability is not None:
+        return None
+    return {"value": 1.0 / math.sqrt(2.0 * (table.count - 1)),
+            "meaning": "relative standard error of the measured σ from n shots, 1/√(2(n − 1)) "
+                       "(normal shots); the half-widths inherit it, beside their Monte Carlo "
+                       "sampling error"}
+
+
+def _data_sha256() -> dict[str, str]:
+    """The SHA-256 of the bundled data every report uses: the ball and contact data, the
+    aerodynamic models."""
+    files = resources.files("interchange.ball.data")
+    return {f"interchange.ball.data/{name}": hashlib.sha256(
+        files.joinpath(name).read_bytes()).hexdigest()
+        for name in ("impact.toml", "aero_models.toml")}
+
+
+def _reduction_pct(baseline_m: float, chosen_m: float) -> float:
+    """100 (1 − chosen/baseline); 0 when the baseline has no lateral spread (a declared
+    variability that holds face, path and location fixed): no reduction is possible."""
+    return 0.0 if baseline_m <= 0.0 else 100.0 * (1.0 - chosen_m / baseline_m)
 
 
 def run_report(resolved: ResolvedSession, calibration: Calibration | None = None) -> FittingRun:
@@ -208,7 +252,8 @@ def run_report(resolved: ResolvedSession, calibration: Calibration | None = None
     values = {row["club_config_ref"]: objective_value(kind, weights,
                                                       row["trajectory_dispersion_95ci"])
               for row in rows}
-    rec, ranking, confidence = recommendation(resolved, rows, values, outcomes, kind)
+    rec, ranking, confidence = recommendation(resolved, rows, values, outcomes, kind,
+                                              settings.shots)
     base_metrics = rows[0]["trajectory_dispersion_95ci"]
     chosen = next(r for r in rows if r["club_config_ref"] == rec.ref)["trajectory_dispersion_95ci"]
     n_shots = settings.shots
@@ -222,10 +267,9 @@ def run_report(resolved: ResolvedSession, calibration: Calibration | None = None
         "optimal_recommendation": {
             **_label(rec.doc),
             "predicted_carry_gain_m": chosen["mean_carry_m"] - base_metrics["mean_carry_m"],
-            "predicted_dispersion_reduction_pct": 100.0 * (
-                1.0 - chosen["lateral_dispersion_m"] / base_metrics["lateral_dispersion_m"]),
-            "confidence_level": min(max(confidence["probability"], 1.0 / n_shots),
-                                    1.0 - 1.0 / n_shots)},
+            "predicted_dispersion_reduction_pct": _reduction_pct(
+                base_metrics["lateral_dispersion_m"], chosen["lateral_dispersion_m"]),
+            "confidence_level": confidence["probability"]},
         "extensions": {"interchange": {
             "definitions": "docs/fitting.md",
             "provenance": {"project_version": __version__, "backend": case.run.backend,
@@ -233,12 +277,15 @@ def run_report(resolved: ResolvedSession, calibration: Calibration | None = None
                            "settings": case.settings.to_json(), "segments": settings.segments,
                            "sample_s": case.options.sample_s, "seed": settings.seed,
                            "rng": "numpy PCG64", "inputs_sha256": resolved.inputs_sha256,
+                           "data_sha256": _data_sha256(),
                            "aero_model": settings.aero_model, "impact_model": IMPACT_MODEL,
                            "contact_data": contact.source, "air": air.to_json()},
             "objective": {"kind": kind, "weights": weights, "values": values,
                           "ranking": ranking},
             "confidence": confidence,
             "dispersion": {"shots": n_shots, "variability": cov_source,
+                           "variability_relative_uncertainty": _sigma_uncertainty(
+                               resolved, table),
                            "covariance_wire_units": (cov * np.outer(WIRE_FACTORS,
                                                                     WIRE_FACTORS)).tolist(),
                            "quantities": list(QUANTITIES),

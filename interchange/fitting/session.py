@@ -158,9 +158,13 @@ def resolve_session(session: FittingSession, source: str, raw: bytes,
         else:
             doc, made = _changed(resolver, base_doc, spec.changes, f"{pointer}/changes")
             clubs.append(Club(spec.club_config_ref, doc, made))
-    if player.handedness != base_doc.metadata.handedness:
-        raise InterchangeError(f"{source}: /baseline/document: a {base_doc.metadata.handedness}"
-                               f"-handed club for a {player.handedness}-handed player")
+    where = ["/baseline/document"] + [
+        f"/candidates/{i}/{'document' if spec.document is not None else 'changes'}"
+        for i, spec in enumerate(session.candidates)]
+    for pointer, club in zip(where, (baseline, *clubs), strict=True):
+        if club.doc.metadata.handedness != player.handedness:
+            raise InterchangeError(f"{source}: {pointer}: a {club.doc.metadata.handedness}"
+                                   f"-handed club for a {player.handedness}-handed player")
     return ResolvedSession(session, source, player, baseline, tuple(clubs),
                            dict(sorted(resolver.hashes.items())))
 

@@ -70,6 +70,7 @@ class ShotTable:
 
 
 def shot_table(session: FittingSession) -> ShotTable:
+    """The session's measured shots as arrays (SI)."""
     deliveries = np.array([_row(s) for s in session.shots], float)
     launches = np.array([[math.nan if getattr(s, n) is None else getattr(s, n) for n in _LAUNCH]
                          for s in session.shots], float)

@@ -23,7 +23,8 @@ from typing import Any
 from interchange.errors import InterchangeError
 from interchange.wire.jsonio import check_file_size
 
-__all__ = ["ColumnMap", "column_map", "import_shots", "ImportedShots", "UNITS", "MAX_CSV_BYTES"]
+__all__ = ["ColumnMap", "column_map", "import_shots", "ImportedShots", "UNITS", "MAX_CSV_BYTES",
+           "session_with_shots"]
 
 MAX_CSV_BYTES = 50 * 1024 * 1024
 #: Accepted units of each kind and their factor to the session's unit.
@@ -76,10 +77,15 @@ def _read_map(text: str, source: str, into: dict[str, Any]) -> None:
                     raise InterchangeError(f"{where}/headers: must be a list of strings")
                 entry["headers"] += value
             elif key == "kind":
+                if entry["kind"] is not None and value != entry["kind"]:
+                    raise InterchangeError(f"{where}/kind: {name} is a {entry['kind']}")
                 if value not in UNITS:
                     raise InterchangeError(f"{where}/kind: must be one of {', '.join(UNITS)}")
                 entry["kind"] = value
             elif key == "required" and isinstance(value, bool):
+                if entry["required"] and not value:
+                    raise InterchangeError(f"{where}/required: the session requires {name}; it "
+                                           f"cannot be made optional")
                 entry["required"] = value
             elif key == "sign" and value in (1, -1):
                 entry["sign"] = float(value)
@@ -92,13 +98,18 @@ def _read_map(text: str, source: str, into: dict[str, Any]) -> None:
 def column_map(user_map: str | Path | None = None) -> ColumnMap:
     """The bundled column map, extended by ``user_map``."""
     entries: dict[str, Any] = {}
-    text = resources.files("interchange.fitting.data").joinpath("columns.toml")
-    _read_map(text.read_text(encoding="utf-8"), "<bundled columns.toml>", entries)
+    bundled = resources.files("interchange.fitting.data").joinpath("columns.toml")
+    _read_map(bundled.read_text(encoding="utf-8"), "<bundled columns.toml>", entries)
     if user_map is not None:
         path = Path(user_map)
         if not path.is_file():
             raise InterchangeError(f"{path}: no such file")
-        _read_map(path.read_text(encoding="utf-8"), str(path), entries)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError as exc:
+            raise InterchangeError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})"
+                                   ) from None
+        _read_map(text, str(path), entries)
     fields = {n: Field(n, e["kind"], e["required"], e["sign"]) for n, e in entries.items()}
     headers = {}
     for name, e in entries.items():
@@ -115,10 +126,13 @@ class ImportedShots:
 
 
 def _unit_row(row: list[str]) -> bool:
-    cells = [c.strip().strip("[]()").strip().lower() for c in row]
-    cells = [c for c in cells if c]
+    """A units row: every non-empty cell bracketed (``[mph]``, ``[%]``, ``[]``), or every
+    non-empty cell a known unit."""
+    cells = [c.strip() for c in row if c.strip()]
+    if cells and all(c.startswith("[") and c.endswith("]") for c in cells):
+        return True
     known = {u for kind in UNITS.values() for u in kind}
-    return bool(cells) and all(c in known for c in cells)
+    return bool(cells) and all(c.strip("()").strip().lower() in known for c in cells)
 
 
 def import_shots(path: str | Path, units: str | None = None,
@@ -184,9 +198,13 @@ def import_shots(path: str | Path, units: str | None = None,
                     raise InterchangeError(f"{path}: row {i + 1} (line {line}), column {j + 1} "
                                            f"({raw!r}): {field.name} is missing")
                 continue
+            if "," in cell:
+                raise InterchangeError(f"{path}: row {i + 1} (line {line}), column {j + 1} "
+                                       f"({raw!r}): {cell!r} has a comma, which is either a "
+                                       f"thousands separator or a decimal comma; export the "
+                                       f"numbers without separators and with a decimal point")
             try:
-                value = float(cell.replace(",", "")) if cell.count(",") == 0 or "." in cell \
-                    else float(cell.replace(",", "."))
+                value = float(cell)
             except ValueError:
                 raise InterchangeError(f"{path}: row {i + 1} (line {line}), column {j + 1} "
                                        f"({raw!r}): {cell!r} is not a number") from None
@@ -204,3 +222,15 @@ def import_shots(path: str | Path, units: str | None = None,
                 shot[k] = values[k]
         shots.append(shot)
     return ImportedShots(shots, report, ignored)
+
+
+def session_with_shots(session_path: str | Path, shots: list[dict[str, Any]]) -> dict[str, Any]:
+    """The session at ``session_path`` with its shots replaced, validated as a session."""
+    from interchange import wire
+    from interchange.wire.jsonio import read_json_file
+    session = read_json_file(Path(session_path))
+    if not isinstance(session, dict):
+        raise InterchangeError(f"{session_path}: not a JSON object")
+    session["shots"] = shots
+    wire.from_json(session, f"{session_path} with the imported shots")
+    return session

@@ -1,0 +1,1 @@
+"""Data of the fitting session: the launch-monitor column map (``columns.toml``)."""

@@ -273,6 +273,18 @@ def _add_fitting_commands(sub) -> None:
     q.set_defaults(handler=fitting_commands.cmd_shots_import)
 
 
+def _add_export_command(sub) -> None:
+    """``interchange export`` (interchange/cli/export_commands.py)."""
+
+
+def _add_convert_command(sub) -> None:
+    """``interchange convert`` (interchange/cli/convert_commands.py)."""
+
+
+def _add_replay_command(sub) -> None:
+    """``interchange replay`` (interchange/cli/replay_commands.py)."""
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="interchange",
@@ -457,6 +469,10 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--backend", required=True)
     q.add_argument("-o", "--output", metavar="FILE", help="output file (default: stdout)")
     q.set_defaults(handler=conform_commands.cmd_archive_export)
+
+    _add_export_command(sub)
+    _add_convert_command(sub)
+    _add_replay_command(sub)
 
     p = sub.add_parser("version", help="print versions of interchange and its dependencies")
     _add_format(p)

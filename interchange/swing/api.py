@@ -13,7 +13,7 @@ from interchange.club.model import DEFAULT_SEGMENTS
 from interchange.errors import InterchangeError
 from interchange.swing.rig import swing_club_model
 from interchange.swing.simulate import SwingOptions, SwingRun, run_swing
-from interchange.swing.trajectory import swing_trajectory
+from interchange.swing.trajectory import swing_coordinates, swing_trajectory
 from interchange.wire.models.delivery_trajectory import DeliveryTrajectory
 from interchange.wire.models.fitting_document import FittingDocument
 from interchange.wire.models.player import Player
@@ -65,5 +65,6 @@ def swing(doc: FittingDocument, player: Player | None = None, backend: str = "mu
     engine = get_backend(backend)
     model = swing_club_model(doc, segments or DEFAULT_SEGMENTS)
     run = run_swing(engine, player, model, doc.head.nominal_loft_rad, options, settings)
-    trajectory = swing_trajectory(run, player.metadata.player_id, document_name)
+    coordinates = swing_coordinates(run, doc, player, segments or DEFAULT_SEGMENTS)
+    trajectory = swing_trajectory(run, player.metadata.player_id, document_name, coordinates)
     return SwingResult(run, trajectory, player.metadata.player_id, document_name)

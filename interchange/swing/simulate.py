@@ -208,6 +208,9 @@ class SwingRun:
     v_cg_at_impact: np.ndarray = field(default_factory=lambda: np.zeros(3))
     #: The shaft's stiffness-proportional damping c = α k (SWING_NOTES: lead/lag moves with it).
     shaft_damping_alpha_s: float = 0.0
+    #: The torques (N·m) on the golfer's inputs (GOLFER_COORDINATES order) held over each
+    #: sample interval: row k from ``time_s[k]`` to ``time_s[k + 1]``.
+    inputs_nm: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     def to_json(self) -> dict[str, Any]:
         lead, droop, twist = (float(x) for x in self.deflection_at_impact)
@@ -355,10 +358,12 @@ def _run(backend: Backend, plant: SwingPlant, options: SwingOptions, start: Swin
 
     u = np.array([controls((k0 + 0.5) * dt)[name] for name in GOLFER_COORDINATES])
     sample(k0 * dt, u)
+    held: list[np.ndarray] = []
     for k in range(steps):
         values = controls((k0 + k + 0.5) * dt)
         tp.set_inputs(values)
         u_interval = np.array([values[name] for name in GOLFER_COORDINATES])
+        held.append(u_interval)
         tp.advance_to((k + 1) * dt)  # the plant's clock starts at 0 at the run's start
         sample((k0 + k + 1) * dt, u_interval)
         if options.impact == BALL:
@@ -413,7 +418,8 @@ def _run(backend: Backend, plant: SwingPlant, options: SwingOptions, start: Swin
                     omega_at_impact=at_impact("omega"), v_cg_at_impact=at_impact("v_cg"),
                     lead_slope_rad=arrays["lead_slope"],
                     lead_slope_at_impact_rad=float(at_impact("lead_slope")),
-                    shaft_damping_alpha_s=plant.model.damping_alpha_s)
+                    shaft_damping_alpha_s=plant.model.damping_alpha_s,
+                    inputs_nm=np.array(held).reshape(len(held), len(GOLFER_COORDINATES)))
 
 
 def interpolate_rotation(r0: np.ndarray, r1: np.ndarray, w: float) -> np.ndarray:

@@ -1,0 +1,3 @@
+"""Delivery trajectories beyond the wire format: the generalised coordinates a trajectory
+carries (:mod:`~interchange.trajectories.coordinates`), and playback in another engine
+(:mod:`~interchange.trajectories.replay`)."""

@@ -11,6 +11,7 @@ from interchange.cli import (
     commands,
     conform_commands,
     counterfactual_commands,
+    export_commands,
     fitting_commands,
     inertia_commands,
     swing_commands,
@@ -275,6 +276,30 @@ def _add_fitting_commands(sub) -> None:
 
 def _add_export_command(sub) -> None:
     """``interchange export`` (interchange/cli/export_commands.py)."""
+    from interchange.export.formats import FORMATS
+    from interchange.export.source import RIGS
+
+    p = sub.add_parser("export", help="write the club (and golfer) as an engine's own model "
+                                      "file: MJCF, URDF, SDF or OpenSim",
+                       description="Write the club of a fitting document — on a clamp, free, "
+                                   "or held by a player's golfer — as MJCF, URDF, SDFormat or "
+                                   ".osim, loadable by the engine's own parser (docs/export.md).")
+    p.add_argument("document", metavar="DOC", help="golf-club/fitting-document/v1 file")
+    p.add_argument("--player", metavar="P", help="swing-sim/player/v1 file: export the golfer "
+                                                 "holding the club (the swing rig)")
+    p.add_argument("--rig", choices=RIGS, help="how the club is held (default: swing with "
+                                               "--player, else cantilever)")
+    p.add_argument("--segments", type=int, metavar="N",
+                   help=f"flexible shaft segments (default: {DEFAULT_SEGMENTS}; swing "
+                        f"{SWING_SEGMENTS})")
+    p.add_argument("--head-mesh", metavar="MANIFEST",
+                   help="head parts manifest (interchange/head-manifest/v1): the head's mesh "
+                        "as a visual, written as OBJ in FILE_meshes/ beside the model file")
+    p.add_argument("--to", choices=tuple(FORMATS), help="model format (default: from the "
+                                                        "output's suffix)")
+    p.add_argument("-o", "--output", metavar="FILE", required=True, help="model file to write")
+    _add_format(p)
+    p.set_defaults(handler=export_commands.cmd_export)
 
 
 def _add_convert_command(sub) -> None:

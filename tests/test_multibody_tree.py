@@ -5,7 +5,8 @@ joint, a fixed joint, full (off-diagonal) inertia tensors, rotated joint frames 
 five engines must give the same coordinates' mass matrix and bias forces at one state, and the
 same motion over one step. The mass matrix is also checked against an engine-free oracle: the
 tree's own kinematics (forward kinematics of docs/multibody.md, differentiated numerically)
-summed over the bodies, M = Σ m J_vᵀ J_v + J_ωᵀ I J_ω.
+summed over the bodies, M = Σ m J_vᵀ J_v + J_ωᵀ I J_ω; the same kinematics
+(interchange.multibody.kinematics) are checked against every engine's poses.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import pytest
 from interchange.backends import base
 from interchange.backends.plant import TreePlant
 from interchange.errors import ModelError
+from interchange.multibody.kinematics import body_poses as forward_kinematics
 from interchange.multibody.tree import (
     FIXED,
     FREE,
@@ -84,25 +86,6 @@ V = np.array([1.0, 0.5, -0.3, 0.8, -0.7])
 INPUT_NM = 0.5
 LOAD_FORCE_N = np.array([3.0, -2.0, 5.0])
 LOAD_TORQUE_NM = np.array([0.1, 0.2, -0.1])
-
-
-def _joint_rotation(joint: Joint, q: np.ndarray) -> np.ndarray:
-    r = np.eye(3)
-    for axis, angle in zip(joint.axes_in_joint(), q, strict=True):
-        r = r @ rotation_about_axis(axis, float(angle))
-    return r
-
-
-def forward_kinematics(tree: MultibodyTree, q: np.ndarray) -> list[RigidTransform]:
-    """Each body's world pose at coordinates ``q`` (free body at its reference pose)."""
-    poses: list[RigidTransform] = []
-    offsets = tree.coordinate_offsets()
-    for i, joint in enumerate(tree.joints):
-        parent = RigidTransform.identity() if joint.parent == WORLD else poses[tree.parent_index(i)]
-        n = joint.coordinate_count
-        local = RigidTransform(_joint_rotation(joint, q[offsets[i]:offsets[i] + n]), np.zeros(3))
-        poses.append(parent @ joint.origin_in_parent @ local)
-    return poses
 
 
 def oracle_mass_matrix(tree: MultibodyTree, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:

@@ -46,7 +46,8 @@ from interchange.wire import canonical_json
 from interchange.wire.jsonio import parse_json
 from interchange.wire.validation import schema_for
 
-__all__ = ["ArchiveWriter", "archive_info", "export_trajectory", "git_revision"]
+__all__ = ["ArchiveWriter", "archive_info", "export_trajectory", "git_revision", "read_archive",
+           "summarise"]
 
 _SCHEMAS = {"trajectory": "swing-sim/delivery-trajectory/v1",
             "result": "interchange/conformance-result/v1",
@@ -84,7 +85,9 @@ def _vector(value) -> Any:
 class ArchiveWriter:
     """Incremental MCAP writer; :meth:`close` always leaves a readable file at ``path``."""
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, revision: str | None = None) -> None:
+        """``revision``: the git revision recorded (default: the checkout's, :func:`git_revision`;
+        ``interchange convert`` records none, so its archives depend only on their content)."""
         self.path = Path(path)
         if not self.path.parent.is_dir():
             raise InterchangeError(f"{self.path}: directory {self.path.parent} does not exist")
@@ -101,7 +104,8 @@ class ArchiveWriter:
         self._sequence = 0
         self.finished: list[str] = []
         self._writer.add_metadata("interchange", {"version": __version__,
-                                                  "git_revision": git_revision()})
+                                                  "git_revision": git_revision()
+                                                  if revision is None else revision})
 
     def _channel(self, topic: str, kind: str, **meta: str) -> int:
         if topic not in self._channels:
@@ -189,6 +193,21 @@ class ArchiveWriter:
                 self._writer.add_message(channel_id=channel, log_time=ns, publish_time=ns,
                                          data=data.encode("ascii"), sequence=self._sequence)
 
+    def add_trajectory(self, scenario: str, backend: str, trajectory: dict[str, Any],
+                       recording=None) -> None:
+        """One run's trajectory alone (no results), with the head's and segments' poses of
+        ``recording`` for Foxglove when given: an archive of a trajectory
+        (``interchange convert``)."""
+        base, meta = f"/conformance/{scenario}/{backend}", {"scenario": scenario,
+                                                             "backend": backend}
+        self._message(f"{base}/trajectory", "trajectory", 0.0, trajectory, **meta)
+        if recording is not None:
+            self._poses(f"{base}/tf", backend, recording, meta)
+        self.finished.append(f"{scenario}/{backend}")
+
+    def add_metadata(self, name: str, values: dict[str, str]) -> None:
+        self._writer.add_metadata(name, values)
+
     def add_verdicts(self, verdicts: list[Verdict]) -> None:
         for v in verdicts:
             self._message("/conformance/comparisons", "comparison", 0.0, v.to_json())
@@ -207,7 +226,7 @@ class ArchiveWriter:
         return self.path
 
 
-def _read(path: str | Path, consume):
+def read_archive(path: str | Path, consume):
     """``consume(reader)`` on the archive at ``path``; a missing, unreadable, truncated or
     corrupt file (the mcap reader raises many types: ``InvalidMagic``, ``EndOfFile``,
     ``RecordLengthLimitExceeded``, …) becomes one :class:`InterchangeError` naming the file."""
@@ -224,7 +243,8 @@ def _read(path: str | Path, consume):
                                f"{exc})") from None
 
 
-def _summary(reader) -> dict[str, Any]:
+def summarise(reader) -> dict[str, Any]:
+    """Status, metadata, topics with message counts and attachments of an open reader."""
     header = reader.get_header()
     metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
     attachments = [a.name for a in reader.iter_attachments()]
@@ -243,7 +263,7 @@ def _summary(reader) -> dict[str, Any]:
 
 def archive_info(path: str | Path) -> dict[str, Any]:
     """Summary of an archive: status, metadata, topics with message counts, attachments."""
-    return {"file": str(path), **_read(path, _summary)}
+    return {"file": str(path), **read_archive(path, summarise)}
 
 
 def export_trajectory(path: str | Path, scenario: str, backend: str) -> bytes:
@@ -255,7 +275,7 @@ def export_trajectory(path: str | Path, scenario: str, backend: str) -> bytes:
             return parse_json(message.data.decode("utf-8"), f"{path}:{topic}")
         return None
 
-    data = _read(path, first)
+    data = read_archive(path, first)
     if data is not None:
         return wire.dump_bytes(wire.from_json(data, f"{path}:{topic}"))
     available = sorted(t for t in archive_info(path)["topics"] if t.endswith("/trajectory"))

@@ -10,10 +10,12 @@ from interchange.cli import (
     club_commands,
     commands,
     conform_commands,
+    convert_commands,
     counterfactual_commands,
     export_commands,
     fitting_commands,
     inertia_commands,
+    replay_commands,
     swing_commands,
 )
 from interchange.club.model import DEFAULT_SEGMENTS
@@ -304,10 +306,60 @@ def _add_export_command(sub) -> None:
 
 def _add_convert_command(sub) -> None:
     """``interchange convert`` (interchange/cli/convert_commands.py)."""
+    from interchange.convert.formats import FORMATS
+
+    names = ", ".join(f"{f.name} ({'/'.join(f.extensions)}: {f.summary})"
+                      for f in FORMATS.values())
+    p = sub.add_parser("convert", help="convert a delivery trajectory between JSON, MCAP, CSV, "
+                                       "OpenSim .sto and C3D",
+                       description="Convert a delivery trajectory between formats, chosen from "
+                                   "the extensions unless named; what the output cannot carry "
+                                   "is reported (stderr, or 'lost' in --format json), never "
+                                   f"dropped in silence (docs/trajectories.md). Formats: {names}.")
+    p.add_argument("input", metavar="IN")
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="the file to write (atomically)")
+    p.add_argument("--from", dest="source_format", choices=list(FORMATS), metavar="FMT",
+                   help="the input's format (default: from its extension)")
+    p.add_argument("--to", dest="target_format", choices=list(FORMATS), metavar="FMT",
+                   help="the output's format (default: from its extension)")
+    p.add_argument("--run", metavar="SCENARIO/BACKEND",
+                   help="MCAP: the run to read from an archive holding several, or the name "
+                        "of the run written (default: from the trajectory)")
+    _add_format(p)
+    p.set_defaults(handler=convert_commands.cmd_convert)
 
 
 def _add_replay_command(sub) -> None:
     """``interchange replay`` (interchange/cli/replay_commands.py)."""
+    from interchange.trajectories.replay import DEFECTS
+
+    p = sub.add_parser("replay", help="play a trajectory's motion in another engine: its "
+                                      "inverse-dynamics torques against the inputs held, and "
+                                      "the head's pose and twist",
+                       description="Read the generalised coordinates a delivery trajectory "
+                                   "carries (interchange swing -o writes them), set engine B "
+                                   "to each state and report B's inverse-dynamics torques "
+                                   "against the torques the trajectory's engine held, the "
+                                   "passive coordinates' residual torques, and B's head pose "
+                                   "and twist against the trajectory's head samples; no "
+                                   "second forward simulation. Exit 0 when every difference "
+                                   "is within its budget, 1 when one is over "
+                                   "(docs/trajectories.md).")
+    p.add_argument("trajectory", metavar="TRAJ", help="delivery trajectory with generalised "
+                                                      "coordinates")
+    p.add_argument("--backend", required=True, metavar="B",
+                   help="engine to replay in ('interchange backends' lists them)")
+    p.add_argument("--budgets", metavar="FILE",
+                   help="replay budgets TOML (default: the bundled "
+                        "interchange/trajectories/replay_budgets.toml)")
+    p.add_argument("--plant-defect", choices=sorted(DEFECTS), default=None,
+                   help="break the trajectory on purpose to show the verdict failing: "
+                        + "; ".join(f"{k}: {v}" for k, v in sorted(DEFECTS.items())))
+    p.add_argument("-o", "--output", metavar="FILE", help="write the JSON report here "
+                                                          "(atomically)")
+    _add_format(p)
+    p.set_defaults(handler=replay_commands.cmd_replay)
 
 
 def build_parser() -> argparse.ArgumentParser:

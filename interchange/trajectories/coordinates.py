@@ -114,6 +114,8 @@ def _matrix(block: Mapping[str, Any], key: str, shape: tuple[int, int], source: 
         array = np.array(value, dtype=float)
     except (TypeError, ValueError):
         array = np.zeros(0)
+    if shape[0] == 0 and isinstance(value, list) and not value:
+        array = np.zeros(shape)  # a one-sample trajectory has no interval: [] is (0, m)
     if array.shape != shape or not np.isfinite(array).all():
         raise _fail(source, f"/{key}", f"must be {shape[0]} rows of {shape[1]} finite numbers",
                     f"shape {array.shape}" if array.size else value)

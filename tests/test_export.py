@@ -183,7 +183,7 @@ def test_export_is_deterministic(tmp_path):
 
 @pytest.mark.parametrize("argv, code, words", [
     (["--to", "fbx"], 2, "invalid choice"),
-    (["-o", "club.obj"], 2, "cannot tell the model format"),
+    (["-o", "club.obj"], 1, "unknown model format"),
     (["--rig", "swing"], 2, "needs --player"),
     (["--segments", "0"], 1, "segments"),
 ])

@@ -41,7 +41,8 @@ from interchange.convert.table import (
     table_of,
     trajectory_of,
 )
-from interchange.errors import DocumentError, InterchangeError, Violation
+from interchange.convert.table import table_error as _fail
+from interchange.errors import InterchangeError
 from interchange.multibody.kinematics import body_poses, frame_poses
 from interchange.trajectories.coordinates import has_coordinates, read_coordinates
 from interchange.wire.jsonio import MAX_DOCUMENT_BYTES, check_file_size, parse_json
@@ -177,10 +178,6 @@ def write(trajectory: DeliveryTrajectory, path: Path, run: str | None = None) ->
                                    f"({type(exc).__name__}: {exc})") from None
         atomic_write_bytes(path, scratch.read_bytes())
     return report
-
-
-def _fail(source: str, where: str, constraint: str, value: Any) -> DocumentError:
-    return DocumentError(source, [Violation(where, constraint, value)])
 
 
 def _labels(params: dict[str, Any], group: str) -> list[str]:

@@ -24,20 +24,18 @@ import re
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from interchange.atomic_io import atomic_write_bytes
 from interchange.convert.formats import Report
 from interchange.convert.table import (
     METADATA_KEYS,
     TABLE_VERSION,
     Table,
     number_text,
-    read_text,
-    table_of,
-    trajectory_of,
+    parse_rows,
+    read_table_file,
+    require_metadata,
+    write_table_file,
 )
-from interchange.errors import DocumentError, Violation
+from interchange.convert.table import table_error as _fail
 from interchange.wire.jsonio import parse_json
 from interchange.wire.models.delivery_trajectory import DeliveryTrajectory
 
@@ -59,10 +57,6 @@ def csv_text(table: Table) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _fail(source: str, where: str, constraint: str, value: Any) -> DocumentError:
-    return DocumentError(source, [Violation(where, constraint, value)])
-
-
 def table_of_csv(text: str, source: str) -> Table:
     """The table of a CSV text written in this layout; errors name the line and the column."""
     lines = text.split("\n")
@@ -78,39 +72,20 @@ def table_of_csv(text: str, source: str) -> Table:
     if metadata.pop("format", None) != TABLE_VERSION:
         raise _fail(source, "line 1", f"must be '# format: \"{TABLE_VERSION}\"' (a CSV written "
                     "by interchange convert)", lines[0][:60] if lines else "")
-    for key in ("wire_version", "engine_metadata", "reference_frames"):
-        if key not in metadata:
-            raise _fail(source, f"header line '# {key}: …'", "required", "absent")
+    require_metadata(metadata, source, lambda key: f"header line '# {key}: …'")
     rows = list(csv.reader(io.StringIO("\n".join(lines[i:]))))
     while rows and not rows[-1]:
         rows.pop()
     if not rows:
         raise _fail(source, f"line {i + 1}", "must be the header row of column names", None)
     columns = tuple(c.strip() for c in rows[0])
-    if len(set(columns)) != len(columns):
-        dup = next(c for c in columns if columns.count(c) > 1)
-        raise _fail(source, f"line {i + 1}/{dup}", "column names must be unique", dup)
-    values = np.empty((len(rows) - 1, len(columns)))
-    for r, row in enumerate(rows[1:]):
-        line = i + 2 + r
-        if len(row) != len(columns):
-            raise _fail(source, f"line {line}", f"must have {len(columns)} cells", len(row))
-        for c, cell in enumerate(row):
-            try:
-                values[r, c] = float(cell) if cell.strip() else np.nan
-            except ValueError:
-                raise _fail(source, f"line {line}/{columns[c]}", "must be a number",
-                            cell) from None
-    if not len(values):
-        raise _fail(source, f"line {i + 2}", "must hold at least one sample row", None)
+    values = parse_rows(rows[1:], columns, source, i + 1)
     return Table(columns, ("",) * len(columns), values, metadata)
 
 
 def read(path: Path, run: str | None = None) -> tuple[DeliveryTrajectory, Report]:
-    table = table_of_csv(read_text(path, "CSV file"), str(path))
-    return trajectory_of(table, str(path), "columns"), Report()
+    return read_table_file(path, table_of_csv, "CSV file")
 
 
 def write(trajectory: DeliveryTrajectory, path: Path, run: str | None = None) -> Report:
-    atomic_write_bytes(path, csv_text(table_of(trajectory)).encode("utf-8"))
-    return Report()
+    return write_table_file(trajectory, path, csv_text, "utf-8")

@@ -28,20 +28,18 @@ import json
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from interchange.atomic_io import atomic_write_bytes
 from interchange.convert.formats import Report
 from interchange.convert.table import (
     METADATA_KEYS,
     TABLE_VERSION,
     Table,
     number_text,
-    read_text,
-    table_of,
-    trajectory_of,
+    parse_rows,
+    read_table_file,
+    require_metadata,
+    write_table_file,
 )
-from interchange.errors import DocumentError, Violation
+from interchange.convert.table import table_error as _fail
 from interchange.wire.jsonio import parse_json
 from interchange.wire.models.delivery_trajectory import DeliveryTrajectory
 
@@ -70,10 +68,6 @@ def sto_text(table: Table) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _fail(source: str, where: str, constraint: str, value: Any) -> DocumentError:
-    return DocumentError(source, [Violation(where, constraint, value)])
-
-
 def table_of_sto(text: str, source: str) -> Table:
     """The table of a .sto text in this layout; errors name the line and the column."""
     lines = text.split("\n")
@@ -93,9 +87,7 @@ def table_of_sto(text: str, source: str) -> Table:
     if metadata.pop("format", None) != TABLE_VERSION:
         raise _fail(source, f"header {PREFIX}format", f"must be \"{TABLE_VERSION}\" (a .sto "
                     "written by interchange convert)", header.get(PREFIX + "format"))
-    for key in ("wire_version", "engine_metadata", "reference_frames"):
-        if key not in metadata:
-            raise _fail(source, f"header {PREFIX}{_KEYS[key]}", "required", "absent")
+    require_metadata(metadata, source, lambda key: f"header {PREFIX}{_KEYS[key]}")
     rows = [line.rstrip("\r") for line in lines[end + 1:] if line.strip()]
     if not rows:
         raise _fail(source, f"line {end + 2}", "must be the column labels", None)
@@ -104,22 +96,7 @@ def table_of_sto(text: str, source: str) -> Table:
         raise _fail(source, f"line {end + 2}", f"the first column must be {TIME_COLUMN!r}",
                     columns[0])
     columns = ("time_s",) + columns[1:]
-    if len(set(columns)) != len(columns):
-        dup = next(c for c in columns if columns.count(c) > 1)
-        raise _fail(source, f"line {end + 2}/{dup}", "column labels must be unique", dup)
-    values = np.empty((len(rows) - 1, len(columns)))
-    for r, row in enumerate(rows[1:]):
-        cells, line = row.split("\t"), end + 3 + r
-        if len(cells) != len(columns):
-            raise _fail(source, f"line {line}", f"must have {len(columns)} values", len(cells))
-        for c, cell in enumerate(cells):
-            try:
-                values[r, c] = float(cell)
-            except ValueError:
-                raise _fail(source, f"line {line}/{columns[c]}", "must be a number",
-                            cell) from None
-    if not len(values):
-        raise _fail(source, f"line {end + 3}", "must hold at least one row", None)
+    values = parse_rows([row.split("\t") for row in rows[1:]], columns, source, end + 2)
     if header.get("nRows", "").strip() not in ("", str(len(values))):
         raise _fail(source, "header nRows", f"must be the {len(values)} rows the file holds",
                     header["nRows"])
@@ -127,10 +104,8 @@ def table_of_sto(text: str, source: str) -> Table:
 
 
 def read(path: Path, run: str | None = None) -> tuple[DeliveryTrajectory, Report]:
-    table = table_of_sto(read_text(path, "OpenSim Storage file"), str(path))
-    return trajectory_of(table, str(path), "columns"), Report()
+    return read_table_file(path, table_of_sto, "OpenSim Storage file")
 
 
 def write(trajectory: DeliveryTrajectory, path: Path, run: str | None = None) -> Report:
-    atomic_write_bytes(path, sto_text(table_of(trajectory)).encode("ascii"))
-    return Report()
+    return write_table_file(trajectory, path, sto_text, "ascii")

@@ -28,11 +28,15 @@ from typing import Any
 import numpy as np
 
 from interchange import wire
+from interchange.atomic_io import atomic_write_bytes
+from interchange.convert.formats import Report
 from interchange.errors import DocumentError, InterchangeError, Violation
 from interchange.wire.jsonio import MAX_DOCUMENT_BYTES, check_file_size
 from interchange.wire.models.delivery_trajectory import DeliveryTrajectory
 
-__all__ = ["TABLE_VERSION", "IN_COLUMNS", "METADATA_KEYS", "Table", "table_of", "trajectory_of",
+__all__ = ["table_error", "require_metadata", "parse_rows", "read_table_file",
+           "write_table_file",
+           "TABLE_VERSION", "IN_COLUMNS", "METADATA_KEYS", "Table", "table_of", "trajectory_of",
            "sample_columns", "coordinate_columns", "POSITION_COLUMNS", "read_text",
            "number_text"]
 
@@ -142,8 +146,48 @@ def table_of(trajectory: DeliveryTrajectory) -> Table:
     return Table(tuple(c for c, _u in columns), tuple(u for _c, u in columns), values, metadata)
 
 
-def _fail(source: str, where: str, constraint: str, value: Any) -> DocumentError:
+def table_error(source: str, where: str, constraint: str, value: Any) -> DocumentError:
+    """A refused table file: ``where`` is a line, a line and column, or a header key."""
     return DocumentError(source, [Violation(where, constraint, value)])
+
+
+
+_fail = table_error
+
+
+def require_metadata(metadata: Mapping[str, Any], source: str, where) -> None:
+    """Refuse a table file whose header lacks a field every trajectory needs; ``where(key)``
+    names the header line it would be on."""
+    for key in ("wire_version", "engine_metadata", "reference_frames"):
+        if key not in metadata:
+            raise _fail(source, where(key), "required", "absent")
+
+
+def parse_rows(rows: list[list[str]], columns: tuple[str, ...], source: str, header_line: int
+               ) -> np.ndarray:
+    """The numbers of the data rows under the column names on line ``header_line`` (which must
+    be unique; ``rows[r]`` is on line ``header_line + 1 + r``); an empty cell or ``NaN`` is NaN
+    (the held inputs' last row). Errors name the line and the column."""
+    if len(set(columns)) != len(columns):
+        dup = next(c for c in columns if columns.count(c) > 1)
+        raise _fail(source, f"line {header_line}/{dup}", "column names must be unique", dup)
+    first_line = header_line + 1
+    values = np.empty((len(rows), len(columns)))
+    for r, cells in enumerate(rows):
+        line = first_line + r
+        if len(cells) != len(columns):
+            raise _fail(source, f"line {line}", f"must have {len(columns)} cells",
+                              len(cells))
+        for c, cell in enumerate(cells):
+            try:
+                values[r, c] = float(cell) if cell.strip() else np.nan
+            except ValueError:
+                raise _fail(source, f"line {line}/{columns[c]}", "must be a number",
+                                  cell) from None
+    if not len(values):
+        raise _fail(source, f"line {first_line}", "must hold at least one sample row",
+                          None)
+    return values
 
 
 def _sample(row: list[float]) -> dict[str, Any]:
@@ -220,3 +264,16 @@ def trajectory_of(table: Table, source: str, where: str = "columns") -> Delivery
         raise _fail(source, "/wire_version", "must be a delivery trajectory",
                     document.wire_version)
     return document
+
+
+def read_table_file(path: Path, parse, what: str) -> tuple[DeliveryTrajectory, Report]:
+    """The trajectory of a table file: ``parse(text, source)`` gives its :class:`Table`."""
+    table = parse(read_text(path, what), str(path))
+    return trajectory_of(table, str(path), "columns"), Report()
+
+
+def write_table_file(trajectory: DeliveryTrajectory, path: Path, render, encoding: str
+                     ) -> Report:
+    """Write the trajectory's table as ``render(table)`` text, atomically (nothing lost)."""
+    atomic_write_bytes(path, render(table_of(trajectory)).encode(encoding))
+    return Report()

@@ -11,7 +11,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from interchange.errors import UsageError
+from interchange.errors import InterchangeError, UsageError
 from interchange.export.mjcf import write_mjcf
 from interchange.export.osim import write_osim
 from interchange.export.sdf import write_sdf
@@ -56,8 +56,8 @@ def format_for(output: str | Path, name: str | None) -> ModelFormat:
         if suffix in fmt.suffixes:
             return fmt
     known = ", ".join(f"{s} ({f.name})" for f in FORMATS.values() for s in f.suffixes)
-    raise UsageError(f"{output}: cannot tell the model format from the suffix {suffix!r}; "
-                     f"give --to, or use one of {known}")
+    raise InterchangeError(f"{output}: unknown model format: cannot tell it from the suffix "
+                           f"{suffix!r}; give --to, or use one of {known}")
 
 
 def sidecar_path(output: str | Path) -> Path:

@@ -20,6 +20,7 @@ from interchange.convert import convert, read_trajectory, write_trajectory
 from interchange.convert.table import IN_COLUMNS, table_of
 from interchange.multibody.kinematics import body_poses, frame_poses
 from interchange.trajectories.coordinates import read_coordinates
+from tests.conftest import require_module
 
 FLOAT32 = 2.0 ** -24
 # float32 of a value scaled to mm, then ÷ 1000: two more float64 roundings
@@ -34,7 +35,7 @@ def work(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def swing_json(work) -> Path:
     """A 4-segment swing trajectory with generalised coordinates (3 s with MuJoCo)."""
-    pytest.importorskip("mujoco")
+    require_module("mujoco")
     out = work / "swing.json"
     for args in (["examples", "--copy", str(work / "ex")],
                  ["swing", str(work / "ex" / "fitting-document.json"), "--player",
@@ -78,13 +79,13 @@ def via_sto(work, swing_json):
 
 @pytest.fixture(scope="module")
 def via_c3d(work, swing_json):
-    pytest.importorskip("ezc3d")
+    require_module("ezc3d")
     return _converted(work, swing_json, "c3d")
 
 
 @pytest.fixture(scope="module")
 def via_mcap(work, swing_json):
-    pytest.importorskip("mcap")
+    require_module("mcap")
     return _converted(work, swing_json, "mcap")
 
 
@@ -176,7 +177,7 @@ def test_trajectory_without_coordinates(work, plain_json):
     for ext in ("csv", "sto"):
         middle, back, (first, _second) = _converted(work, plain_json, ext)
         assert back.read_bytes() == wire.dump_bytes(plain) and not first.lossy
-    pytest.importorskip("ezc3d")
+    require_module("ezc3d")
     import ezc3d
 
     middle, back, (first, _second) = _converted(work, plain_json, "c3d")
@@ -188,7 +189,7 @@ def test_trajectory_without_coordinates(work, plain_json):
 # --- the other tools read the files -----------------------------------------------------------
 
 def test_opensim_reads_the_sto(via_sto, swing):
-    opensim = pytest.importorskip("opensim")
+    opensim = require_module("opensim")
     sto, _back, _ = via_sto
     table = opensim.TimeSeriesTable(str(sto))
     ours = table_of(swing)
@@ -275,7 +276,7 @@ def test_mcap_reader_reads_the_archive(via_mcap, swing, capsys):
 
 
 def test_archive_with_several_runs(work, plain_json, capsys):
-    pytest.importorskip("mcap")
+    require_module("mcap")
     from interchange.conformance.archive import ArchiveWriter
 
     doc = wire.to_json(wire.load(plain_json))
@@ -304,7 +305,7 @@ def test_archive_with_several_runs(work, plain_json, capsys):
 # --- reporting and determinism ----------------------------------------------------------------
 
 def test_lossy_conversion_is_reported(work, swing_json, capsys):
-    pytest.importorskip("ezc3d")
+    require_module("ezc3d")
     out = work / "reported.c3d"
     code, stdout, err = _run(capsys, "convert", str(swing_json), "-o", str(out))
     assert code == 0 and "lossy" in stdout
@@ -377,7 +378,7 @@ def test_csv_bad_cell_and_header(work, via_csv, capsys):
 
 
 def test_c3d_without_the_markers(work, capsys):
-    ezc3d = pytest.importorskip("ezc3d")
+    ezc3d = require_module("ezc3d")
     c3d = ezc3d.c3d()
     c3d["parameters"]["POINT"]["RATE"]["value"] = [100.0]
     c3d["parameters"]["POINT"]["LABELS"]["value"] = ("LASI", "RASI")
@@ -404,7 +405,7 @@ def test_c3d_without_a_channel(work, via_c3d, capsys):
 @pytest.mark.parametrize("ext", ["c3d", "mcap", "csv", "sto", "json"])
 def test_corrupt_file(work, ext, capsys):
     if ext == "c3d":
-        pytest.importorskip("ezc3d")
+        require_module("ezc3d")
     bad = work / f"corrupt.{ext}"
     bad.write_bytes(b"\x89not a trajectory at all\x00\xff" * 40)
     _refused(capsys, bad, work / f"corrupt-{ext}.json", str(bad))
@@ -452,7 +453,7 @@ def test_library_read_reports_nothing_lost_for_json(plain_json):
 
 
 def test_conformance_archive_to_json_and_back(work, capsys):
-    pytest.importorskip("mujoco")
+    require_module("mujoco")
     archive = work / "conform.mcap"
     code, _, _ = _run(capsys, "conform", "--scenarios", "free_vibration", "--backends", "mujoco",
                       "--archive", str(archive))
@@ -469,3 +470,36 @@ def test_conformance_archive_to_json_and_back(work, capsys):
     convert(out, one_run)
     back = work / "conform-back.json"
     assert not convert(one_run, back).lossy and back.read_bytes() == out.read_bytes()
+
+
+def test_csv_cut_at_a_line_end(work, via_csv, capsys):
+    """A CSV that lost its last rows at a line boundary still parses: its `# rows` line, the
+    count written, is what refuses it."""
+    lines = via_csv[0].read_text("utf-8").splitlines(keepends=True)
+    bad = work / "cut.csv"
+    bad.write_text("".join(lines[:-3]), "utf-8")
+    _refused(capsys, bad, work / "cut.json", "# rows", "truncated")
+
+
+def test_c3d_limits_are_refused_before_writing(work, capsys):
+    """C3D counts frames in 16 bits and ezc3d analog channels in 8: a trajectory beyond either
+    is refused (it would be truncated, or unreadable), with no file left."""
+    require_module("ezc3d")
+    data = wire.to_json(wire.load_example("swing-sim/delivery-trajectory/v1"))
+    sample = data["trajectory_samples"][0]
+    data["trajectory_samples"] = [{**sample, "time_seconds": k * 1e-4} for k in range(65536)]
+    big = work / "long.json"
+    big.write_text(json.dumps(data), "utf-8")
+    _refused(capsys, big, work / "long.c3d", "at most 65535 frames", "65536 frames")
+
+
+def test_c3d_with_a_foreign_interchange_group(work, capsys):
+    ezc3d = require_module("ezc3d")
+    c3d = ezc3d.c3d()
+    c3d["parameters"]["POINT"]["RATE"]["value"] = [100.0]
+    c3d["parameters"]["POINT"]["LABELS"]["value"] = ("head_cg",)
+    c3d["data"]["points"] = np.ones((4, 1, 5))
+    c3d.add_parameter("INTERCHANGE", "FORMAT", [1.0, 2.0])
+    bad = work / "numeric-group.c3d"
+    c3d.write(str(bad))
+    _refused(capsys, bad, work / "numeric-group.json", "INTERCHANGE:FORMAT", "must hold text")

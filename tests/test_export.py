@@ -27,7 +27,7 @@ from interchange import wire
 from interchange.backends.base import declared_settings, get_backend
 from interchange.backends.plant import TreePlant
 from interchange.cli import main
-from interchange.export.formats import FORMATS, model_files
+from interchange.export.formats import FORMATS, model_files, write_model
 from interchange.export.source import export_source
 from interchange.multibody.tree import GIMBAL_XYZ, MultibodyTree
 from interchange.swing.api import default_player
@@ -58,9 +58,17 @@ def _source(rig: str):
     return export_source(doc, DOC, rig, SEGMENTS, player, PLAYER if player else None)
 
 
+def q_test(tree: MultibodyTree) -> np.ndarray:
+    """Test coordinates far from the reference pose (up to 0.7 rad on every axis), where a
+    gimbal's axes are no longer orthogonal in the world and any error in the rotation order,
+    an axis sign or an Euler or roll-pitch-yaw conversion changes the mass matrix."""
+    return np.random.default_rng(17).uniform(-0.7, 0.7, tree.coordinate_count)
+
+
 @functools.cache
 def _adapter(engine: str, rig: str) -> dict:
-    """The adapter-built plant at the reference pose: mass matrix, CG, poses."""
+    """The adapter-built plant at the reference pose (mass matrix, CG) and at
+    :func:`q_test` (mass matrix)."""
     tree = _source(rig).tree
     backend = get_backend(engine)
     plant = TreePlant(backend.build(tree, declared_settings(backend, tree)))
@@ -70,7 +78,9 @@ def _adapter(engine: str, rig: str) -> dict:
         masses = np.array([b.inertial.mass_kg for b in tree.bodies])
         coms = np.array([pose.apply_point(b.inertial.com_in_body_m)
                          for pose, b in zip(poses, tree.bodies, strict=True)])
-        return {"mass_matrix": plant.mass_matrix(),
+        at_reference = plant.mass_matrix()
+        plant.set_state(q_test(tree), np.zeros(tree.coordinate_count))
+        return {"mass_matrix": at_reference, "mass_matrix_at_test": plant.mass_matrix(),
                 "com": (masses[:, None] * coms).sum(axis=0) / masses.sum()}
     finally:
         plant.close()
@@ -100,11 +110,12 @@ def _native(pair: str, rig: str, tmp: Path) -> native_models.NativeModel:
     fmt, engine, _module, loader = PAIRS[pair]
     source = _source(rig)
     out = tmp / f"club_{rig}{FORMATS[fmt].suffixes[0]}"
-    for path, data in model_files(source, FORMATS[fmt], out):
-        path.write_bytes(data)
+    write_model(source, FORMATS[fmt], out)
+    names = [c.name for c in source.tree.coordinates()]
+    at = dict(zip(names, q_test(source.tree).tolist(), strict=True))
     if engine == "pybullet":
-        return native_models.pybullet_urdf(out, fixed_base=rig != "free")
-    return loader(out)
+        return native_models.pybullet_urdf(out, fixed_base=rig != "free", q_test=at)
+    return loader(out, q_test=at)
 
 
 @pytest.mark.parametrize("rig", RIGS)
@@ -120,9 +131,12 @@ def test_native_load_reproduces_the_adapter_plant(pair, rig, tmp_path):
     assert native.mass_kg == pytest.approx(tree.total_mass_kg, rel=1e-9, abs=0)
     com_tolerance = 1e-6 if engine == "pybullet" else 1e-9  # PyBullet: float32 link frames
     assert np.abs(native.com_in_world_m - reference["com"]).max() < com_tolerance
-    # The mass matrix at the reference pose, to 1e-9 of its scale.
+    # The mass matrix at the reference pose, to 1e-9 of its scale, and at the test coordinates.
     m_native, m_ref = native.mass_matrix_of(names), reference["mass_matrix"]
     assert np.abs(m_native - m_ref).max() <= 1e-9 * np.abs(m_ref).max()
+    m_test = native.mass_matrix_of(names, at_test=True)
+    m_ref_test = reference["mass_matrix_at_test"]
+    assert np.abs(m_test - m_ref_test).max() <= 1e-9 * np.abs(m_ref_test).max()
     # The springs and dampers, as the engine (or URDF's sidecar) holds them: the tree's.
     k_native = np.array([native.stiffness_nm_rad.get(n, 0.0) for n in names])
     np.testing.assert_array_equal(k_native, tree.stiffness_nm_rad())
@@ -209,11 +223,12 @@ def test_export_refuses_a_bad_document(tmp_path, capsys):
     assert not (tmp_path / "club.osim").exists()
 
 
-@pytest.mark.parametrize("defect", ["stiffness", "mass", "axis", "origin"])
+@pytest.mark.parametrize("defect", ["stiffness", "mass", "axis", "origin", "order"])
 def test_the_native_checks_catch_a_planted_defect(defect, tmp_path):
-    """A check that cannot fail proves nothing: an MJCF file with one number wrong — a spring
-    2 % stiff, a segment 1 % heavy, an axis sign flipped, a joint 1 mm out — fails the
-    comparison that should catch it."""
+    """A check that cannot fail proves nothing: an MJCF file with one thing wrong — a spring
+    2 % stiff, a segment 1 % heavy, an axis sign flipped, a joint 1 mm out, a gimbal's hinges
+    in the order z, y, x — fails the comparison that should catch it (the order only away from
+    the reference pose, where the hinges' axes are orthogonal)."""
     require_module("mujoco")
     import re
 
@@ -229,25 +244,33 @@ def test_the_native_checks_catch_a_planted_defect(defect, tmp_path):
     elif defect == "axis":
         text = text.replace('name="node_2_x" type="hinge" axis="1 0 0"',
                             'name="node_2_x" type="hinge" axis="-1 0 0"', 1)
+    elif defect == "order":
+        lines = text.split("\n")
+        rows = [i for i, line in enumerate(lines) if re.search(r'name="node_2_[xz]"', line)]
+        lines[rows[0]], lines[rows[1]] = lines[rows[1]], lines[rows[0]]
+        text = "\n".join(lines)
     else:
         pos = re.search(r'<body name="segment_3" pos="0 0 ([^"]+)"', text).group(1)
         text = text.replace(f'<body name="segment_3" pos="0 0 {pos}"',
                             f'<body name="segment_3" pos="0 0 {float(pos) + 1e-3!r}"', 1)
     out.write_text(text)
-    native = native_models.mujoco_mjcf(out)
-    reference = _adapter("mujoco", "cantilever")
     names = [c.name for c in tree.coordinates()]
+    native = native_models.mujoco_mjcf(out, dict(zip(names, q_test(tree).tolist())))
+    reference = _adapter("mujoco", "cantilever")
     m_native = native.mass_matrix_of(names)
     k_native = np.array([native.stiffness_nm_rad[n] for n in names])
     mass_ok = native.mass_kg == pytest.approx(tree.total_mass_kg, rel=1e-9, abs=0)
     matrix_ok = (np.abs(m_native - reference["mass_matrix"]).max()
                  <= 1e-9 * np.abs(reference["mass_matrix"]).max())
+    m_test, m_ref_test = native.mass_matrix_of(names, True), reference["mass_matrix_at_test"]
+    test_ok = np.abs(m_test - m_ref_test).max() <= 1e-9 * np.abs(m_ref_test).max()
     springs_ok = np.array_equal(k_native, tree.stiffness_nm_rad())
     modes_native = club_modes(tree, m_native, k_native)
     modes_ref = club_modes(tree, reference["mass_matrix"], tree.stiffness_nm_rad())
     modes_ok = all(modes_native[k] == pytest.approx(v, rel=1e-6) for k, v in modes_ref.items())
     caught = {"stiffness": not springs_ok and not modes_ok, "mass": not mass_ok and not matrix_ok,
-              "axis": not matrix_ok, "origin": not matrix_ok}
+              "axis": not matrix_ok, "origin": not matrix_ok,
+              "order": matrix_ok and not test_ok}
     assert caught[defect]
 
 
@@ -339,3 +362,86 @@ def test_a_head_of_the_other_hand_is_refused(driver_head, tmp_path, capsys):
                  str(tmp_path / "club.xml")]) == 1
     assert "left-handed head" in capsys.readouterr().err
     assert not (tmp_path / "club.xml").exists()
+
+
+@pytest.mark.parametrize("rig", ["cantilever", "swing"])
+def test_the_mjcf_runs_stably_at_the_settings_it_states(rig, tmp_path):
+    """The MJCF states the adapter's integrator and step (MuJoCo's defaults, explicit Euler at
+    2 ms, blow up a lumped shaft within milliseconds), and MuJoCo stepping the file alone — no
+    adapter — rings the bent cantilever down, or swings the golfer under gravity, without a
+    non-finite number."""
+    mujoco = require_module("mujoco")
+    from interchange.backends.mujoco_backend import BACKEND
+    from interchange.export.mjcf import TIME_STEP_S
+    from interchange.swing.simulate import SWING_MAX_STEP_S
+
+    expected = BACKEND.default_settings.time_step_s if rig != "swing" else SWING_MAX_STEP_S
+    assert TIME_STEP_S[rig] == expected and BACKEND.default_settings.integrator == "mjINT_DISCRETE"
+    doc = wire.load(DOC)
+    player = default_player() if rig == "swing" else None
+    source = export_source(doc, DOC, rig, None, player, PLAYER if player else None)
+    out = tmp_path / "club.xml"
+    write_model(source, FORMATS["mjcf"], out)
+    model = mujoco.MjModel.from_xml_path(str(out))
+    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_DISCRETE
+    assert model.opt.timestep == expected
+    data = mujoco.MjData(model)
+    bend = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "node_1_x")
+    data.qpos[model.jnt_qposadr[bend]] = 0.02
+    mujoco.mj_forward(model, data)
+    start = abs(float(data.qpos[model.jnt_qposadr[bend]]))
+    steps = int(round(0.05 / model.opt.timestep))
+    mujoco.mj_step(model, data, nstep=steps)
+    assert np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()
+    if rig == "cantilever":  # released from a bend: bounded by its start (damped)
+        assert np.abs(data.qpos).max() <= start
+
+
+def test_drake_reads_the_sdf_frames_and_actuators(tmp_path):
+    """SDFormat has no actuator element: Drake actuates a joint whose effort is not limited to
+    0, so the file leaves the inputs' joints unlimited and the passive ones at 0 — Drake then
+    builds one actuator per input (5 for the golfer, none for a club) — and its frames are the
+    tree's."""
+    require_module("pydrake")
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import MultibodyPlant
+
+    for rig, inputs in (("swing", 5), ("cantilever", 0)):
+        source = _source(rig)
+        out = tmp_path / f"{rig}.sdf"
+        write_model(source, FORMATS["sdf"], out)
+        plant = MultibodyPlant(0.0)
+        Parser(plant).AddModels(str(out))
+        plant.Finalize()
+        assert plant.num_actuators() == inputs
+        context = plant.CreateDefaultContext()
+        frame = plant.GetFrameByName("head_cg")
+        expected = source.tree.frame("head_cg").pose_in_body
+        got = frame.CalcPose(context, plant.GetBodyByName("head").body_frame())
+        np.testing.assert_allclose(got.translation(), expected.translation, atol=1e-15)
+        np.testing.assert_allclose(got.rotation().matrix(), expected.rotation, atol=1e-15)
+
+
+def test_without_a_hosel_point_the_mesh_cg_sits_at_the_documents(driver_head, tmp_path):
+    """A manifest without a hosel point: the mesh is moved rigidly so that its own CG (the
+    parts' densities, `interchange inertia`) is the document's CG, so every vertex keeps its
+    distance from that CG."""
+    from interchange.head.assembly import evaluate
+    from interchange.head.manifest import load_manifest
+    from interchange.head.mesh_io import read_mesh
+
+    data = json.loads(driver_head.read_text())
+    del data["hosel_point"]
+    manifest_path = driver_head.with_name("no_hosel.json")
+    manifest_path.write_text(json.dumps(data))
+    source = export_source(wire.load(DOC), DOC, "cantilever", 3, head_mesh=manifest_path)
+    (visual,) = source.visuals
+    v_body = np.array([[float(x) for x in line.split()[1:]]
+                       for line in visual.data.decode().splitlines() if line.startswith("v ")])
+    manifest = load_manifest(manifest_path)
+    cg_mesh = evaluate(manifest).totals.cg_m
+    p_mesh = np.asarray(read_mesh(manifest.envelope_path)[0], float) * manifest.metres_per_unit
+    cg_body = source.tree.frame("head_cg").pose_in_body.translation
+    np.testing.assert_allclose(np.linalg.norm(v_body - cg_body, axis=1),
+                               np.linalg.norm(p_mesh - cg_mesh, axis=1), rtol=0, atol=1e-15)
+    assert "interchange" in visual.data.decode().splitlines()[0]

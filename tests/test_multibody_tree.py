@@ -5,8 +5,9 @@ joint, a fixed joint, full (off-diagonal) inertia tensors, rotated joint frames 
 five engines must give the same coordinates' mass matrix and bias forces at one state, and the
 same motion over one step. The mass matrix is also checked against an engine-free oracle: the
 tree's own kinematics (forward kinematics of docs/multibody.md, differentiated numerically)
-summed over the bodies, M = Σ m J_vᵀ J_v + J_ωᵀ I J_ω; the same kinematics
-(interchange.multibody.kinematics) are checked against every engine's poses.
+summed over the bodies, M = Σ m J_vᵀ J_v + J_ωᵀ I J_ω. That kinematics is written here
+independently (scipy's rotations), and the library's (interchange.multibody.kinematics) is
+checked against it.
 """
 
 from __future__ import annotations
@@ -19,7 +20,6 @@ import pytest
 from interchange.backends import base
 from interchange.backends.plant import TreePlant
 from interchange.errors import ModelError
-from interchange.multibody.kinematics import body_poses as forward_kinematics
 from interchange.multibody.tree import (
     FIXED,
     FREE,
@@ -86,6 +86,41 @@ V = np.array([1.0, 0.5, -0.3, 0.8, -0.7])
 INPUT_NM = 0.5
 LOAD_FORCE_N = np.array([3.0, -2.0, 5.0])
 LOAD_TORQUE_NM = np.array([0.1, 0.2, -0.1])
+
+
+def forward_kinematics(tree: MultibodyTree, q: np.ndarray) -> list[RigidTransform]:
+    """Each body's world pose at coordinates ``q`` (a free body at its reference pose), written
+    independently of interchange.multibody.kinematics — 4 × 4 homogeneous matrices and scipy's
+    rotations — so that it is an oracle for the library and the engines alike."""
+    from scipy.spatial.transform import Rotation
+
+    def homogeneous(t: RigidTransform) -> np.ndarray:
+        out = np.eye(4)
+        out[:3, :3], out[:3, 3] = t.rotation, t.translation
+        return out
+
+    world: list[np.ndarray] = []
+    k = 0
+    for i, joint in enumerate(tree.joints):
+        parent = np.eye(4) if joint.parent == WORLD else world[tree.parent_index(i)]
+        turn = np.eye(4)
+        if joint.kind == REVOLUTE:
+            turn[:3, :3] = Rotation.from_rotvec(joint.axis * q[k]).as_matrix()
+        elif joint.kind == GIMBAL_XYZ:  # intrinsic x, then y, then z: scipy's "XYZ"
+            turn[:3, :3] = Rotation.from_euler("XYZ", q[k:k + 3]).as_matrix()
+        k += joint.coordinate_count
+        world.append(parent @ homogeneous(joint.origin_in_parent) @ turn)
+    return [RigidTransform(m[:3, :3], m[:3, 3]) for m in world]
+
+
+def test_the_library_kinematics_are_the_oracles():
+    from interchange.multibody.kinematics import body_poses
+
+    tree = hand_built_tree()
+    for q in (Q, np.random.default_rng(3).uniform(-2.0, 2.0, Q.shape)):
+        for got, expected in zip(body_poses(tree, q), forward_kinematics(tree, q), strict=True):
+            np.testing.assert_allclose(got.rotation, expected.rotation, atol=1e-15)
+            np.testing.assert_allclose(got.translation, expected.translation, atol=1e-15)
 
 
 def oracle_mass_matrix(tree: MultibodyTree, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:

@@ -127,15 +127,25 @@ def test_the_sampling_truncation_error_is_second_order(files):
 
 # ----------------------------------------------------------------------------- across engines
 
-@pytest.mark.parametrize("backend", ["drake", "dart"])
+#: Per replaying engine: how closely its inverse dynamics at A's states match MuJoCo's own
+#: (N·m), and its kinematic precision at the head (m): PyBullet's mass matrix comes from
+#: forward dynamics and its link frames are float32 (docs/trajectories.md, measured 1.9e-9 N·m
+#: and 2.4e-7 m).
+AGREEMENT = {"drake": (1e-9, 1e-14), "dart": (1e-9, 1e-14), "opensim": (1e-9, 1e-14),
+             "pybullet": (5e-9, 3e-7)}
+MODULES = {"drake": "pydrake", "dart": "dartpy", "opensim": "opensim", "pybullet": "pybullet"}
+
+
+@pytest.mark.parametrize("backend", list(AGREEMENT))
 def test_mujoco_trajectory_replayed_in_another_engine(files, same_engine, backend):
-    require_module({"drake": "pydrake", "dart": "dartpy"}[backend])
+    require_module(MODULES[backend])
     r = _replay(files["mujoco"], backend)
     assert r.ok, [c.to_json() for c in r.exceeded]
     assert r.backend == backend and r.source_engine == "mujoco"
     # The residual is A's integrator's, not an engine disagreement: B's torques are A's own.
-    assert np.abs(r.residual_nm - same_engine.residual_nm).max() < 1e-9
-    assert r.head["position_m"]["max"] < 1e-14
+    torque, position = AGREEMENT[backend]
+    assert np.abs(r.residual_nm - same_engine.residual_nm).max() < torque
+    assert r.head["position_m"]["max"] < position
     assert r.head["angular_velocity_rad_s"]["max"] < 1e-12
 
 

@@ -81,6 +81,7 @@ def _tampered(data, edit):
     (lambda b: b["positions_rad"].pop(), "/positions_rad"),
     (lambda b: b["inputs_held_nm"].append(b["inputs_held_nm"][-1]), "/inputs_held_nm"),
     (lambda b: b.update(input_names=["elbow"]), "/input_names"),
+    (lambda b: b.update(input_names=["wrist_cock"] * 5), "/input_names"),
     (lambda b: b["model"].update(rig="cantilever"), "/model/rig"),
 ])
 def test_a_trajectory_for_another_model_is_refused(trajectory_json, edit, pointer):

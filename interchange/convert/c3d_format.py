@@ -58,6 +58,8 @@ _FRAMES = ("face_centre", "grip_point")
 _UNITS_M = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
 _PARAMS = {k: k.lstrip("$").upper() for k in ("format", *METADATA_KEYS)}
 _CHUNK, _PER_PARAMETER = 255, 100
+#: C3D's header counts frames in 16 bits; ezc3d writes ANALOG:USED in 8.
+MAX_FRAMES, MAX_ANALOG_CHANNELS = 65535, 255
 _UNITS_C3D = {"N·m": "N.m"}
 
 
@@ -82,13 +84,19 @@ def _put_text(c3d: Any, name: str, text: str) -> None:
         c3d.add_parameter(GROUP, param, pieces[k:k + _PER_PARAMETER])
 
 
-def _get_text(group: dict[str, Any], name: str) -> str | None:
+def _get_text(group: dict[str, Any], name: str, source: str = "<c3d>") -> str | None:
+    """A text parameter written by :func:`_put_text` (its strings joined, continued in NAME_2,
+    NAME_3, …); a parameter holding anything but strings is refused."""
     if name not in group:
         return None
     parts, k = [], 1
     while (param := name if k == 1 else f"{name}_{k}") in group:
         value = group[param]["value"]
-        parts += [value] if isinstance(value, str) else list(value)
+        value = [value] if isinstance(value, str) else list(value)
+        if not all(isinstance(v, str) for v in value):
+            raise _fail(source, f"{GROUP}:{param}", "must hold text (a C3D written by "
+                        "interchange convert)", value[:3])
+        parts += value
         k += 1
     return "".join(parts)
 
@@ -143,6 +151,12 @@ def write(trajectory: DeliveryTrajectory, path: Path, run: str | None = None) ->
                             "sample(s) lie off that grid (a swing's last, at impact) and every "
                             "sample's own time is the analog channel time_s")
     analog = [i for i, c in enumerate(table.columns) if c not in POSITION_COLUMNS]
+    if table.rows > MAX_FRAMES or len(analog) > MAX_ANALOG_CHANNELS:
+        raise InterchangeError(
+            f"{path}: C3D holds at most {MAX_FRAMES} frames and {MAX_ANALOG_CHANNELS} analog "
+            f"channels (16- and 8-bit counts); this trajectory needs {table.rows} frames and "
+            f"{len(analog)} channels: convert to another format, or sample it more coarsely / "
+            "with fewer shaft segments")
     c3d = ezc3d.c3d()
     point = c3d["parameters"]["POINT"]
     point["RATE"]["value"] = [rate]
@@ -176,8 +190,23 @@ def write(trajectory: DeliveryTrajectory, path: Path, run: str | None = None) ->
         except Exception as exc:  # ezc3d raises RuntimeError, ValueError, …
             raise InterchangeError(f"{path}: ezc3d cannot write this trajectory "
                                    f"({type(exc).__name__}: {exc})") from None
+        _check_written(scratch, path, table.rows, len(labels), len(analog))
         atomic_write_bytes(path, scratch.read_bytes())
     return report
+
+
+def _check_written(scratch: Path, path: Path, frames: int, markers: int, channels: int) -> None:
+    """Read the written file back with ezc3d before it is moved into place: a file a reader
+    would refuse or truncate is never delivered."""
+    try:
+        back = ezc3d.c3d(str(scratch))
+        shape = (back["data"]["points"].shape[1:], back["data"]["analogs"].shape[1:])
+    except Exception as exc:  # ezc3d raises RuntimeError, ValueError, …
+        raise InterchangeError(f"{path}: ezc3d cannot read back the file it wrote "
+                               f"({type(exc).__name__}: {exc})") from None
+    if shape != ((markers, frames), (channels, frames)):
+        raise InterchangeError(f"{path}: ezc3d reads back {shape} (markers, frames) and "
+                               f"(channels, frames), not {((markers, frames), (channels, frames))}")
 
 
 def _labels(params: dict[str, Any], group: str) -> list[str]:
@@ -199,15 +228,15 @@ def read(path: Path, run: str | None = None) -> tuple[DeliveryTrajectory, Report
         raise _fail(source, "POINT:LABELS", f"must include the marker {HEAD_CG!r} (a C3D written "
                     "by interchange convert)", markers)
     group = params.get(GROUP)
-    if group is None or _get_text(group, "FORMAT") is None:
+    if group is None or _get_text(group, "FORMAT", source) is None:
         raise _fail(source, f"{GROUP}:FORMAT", "required parameter (a C3D written by "
                     "interchange convert)", sorted(k for k in params if not k.startswith("__")))
     metadata = {key: parse_json(text, f"{source}: parameter {GROUP}:{param}")
                 for key, param in _PARAMS.items()
-                if (text := _get_text(group, param)) is not None}
+                if (text := _get_text(group, param, source)) is not None}
     if metadata.pop("format") != TABLE_VERSION:
         raise _fail(source, f"{GROUP}:FORMAT", f"must be {TABLE_VERSION!r}",
-                    _get_text(group, "FORMAT"))
+                    _get_text(group, "FORMAT", source))
     unit = params["POINT"].get("UNITS", {}).get("value", ["mm"])
     unit = (unit if isinstance(unit, str) else (list(unit) or ["mm"])[0]).strip()
     if unit not in _UNITS_M:

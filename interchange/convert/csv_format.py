@@ -49,7 +49,7 @@ def _json(value: Any) -> str:
 
 
 def csv_text(table: Table) -> str:
-    lines = [f"# format: {_json(TABLE_VERSION)}"]
+    lines = [f"# format: {_json(TABLE_VERSION)}", f"# rows: {table.rows}"]
     lines += [f"# {k}: {_json(table.metadata[k])}" for k in METADATA_KEYS if k in table.metadata]
     lines.append(",".join(table.columns))
     lines += [",".join("" if v != v else number_text(v) for v in row)
@@ -64,9 +64,9 @@ def table_of_csv(text: str, source: str) -> Table:
     i = 0
     while i < len(lines) and lines[i].startswith("#"):
         match = _HEADER.fullmatch(lines[i].rstrip("\r"))
-        if match is None or match[1] not in ("format", *METADATA_KEYS):
+        if match is None or match[1] not in ("format", "rows", *METADATA_KEYS):
             raise _fail(source, f"line {i + 1}", "must be '# KEY: JSON' with KEY one of format, "
-                        + ", ".join(METADATA_KEYS), lines[i][:60])
+                        "rows, " + ", ".join(METADATA_KEYS), lines[i][:60])
         metadata[match[1]] = parse_json(match[2], f"{source}: line {i + 1}")
         i += 1
     if metadata.pop("format", None) != TABLE_VERSION:
@@ -80,6 +80,9 @@ def table_of_csv(text: str, source: str) -> Table:
         raise _fail(source, f"line {i + 1}", "must be the header row of column names", None)
     columns = tuple(c.strip() for c in rows[0])
     values = parse_rows(rows[1:], columns, source, i + 1)
+    if metadata.pop("rows", None) != len(values):  # a file cut at a line end is refused
+        raise _fail(source, "header line '# rows: …'", f"must be the {len(values)} sample rows "
+                    "the file holds (a truncated file?)", "absent or other")
     return Table(columns, ("",) * len(columns), values, metadata)
 
 

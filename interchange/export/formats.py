@@ -1,8 +1,8 @@
 """The export formats: name, file suffixes, writer, and what each format cannot hold.
 
-:func:`model_files` gives the bytes of every file an export writes (the model file, and the
-springs sidecar for URDF), named relative to the output path, so the caller writes them
-atomically.
+:func:`model_files` gives the bytes of every file an export writes (the model file, the head's
+meshes, and the springs sidecar for URDF), named relative to the output path;
+:func:`write_model` writes them.
 """
 
 from __future__ import annotations
@@ -10,7 +10,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
+from interchange.atomic_io import atomic_write_bytes
 from interchange.errors import InterchangeError, UsageError
 from interchange.export.mjcf import write_mjcf
 from interchange.export.osim import write_osim
@@ -19,7 +21,7 @@ from interchange.export.source import ExportSource
 from interchange.export.urdf import springs_sidecar, write_urdf
 from interchange.wire import canonical_json
 
-__all__ = ["ModelFormat", "FORMATS", "format_for", "model_files", "sidecar_path"]
+__all__ = ["ModelFormat", "FORMATS", "format_for", "model_files", "sidecar_path", "write_model"]
 
 
 @dataclass(frozen=True)
@@ -36,12 +38,15 @@ FORMATS = {f.name: f for f in (
     ModelFormat("urdf", (".urdf",), write_urdf,
                 ("joint stiffness: URDF has none; the springs (and damping) are in the "
                  "sidecar NAME.springs.json",
-                 "gravity: URDF has none; stated in a comment")),
+                 "gravity: URDF has none; stated in a comment",
+                 "frames (head_cg, face_centre, grip_point, …): URDF has none; they are in the "
+                 "sidecar")),
     ModelFormat("sdf", (".sdf",), write_sdf,
                 ("gravity: a model file has none; stated in a comment",
-                 "actuators: SDFormat has no actuator element; the actuated joints are listed "
-                 "in a comment")),
-    ModelFormat("osim", (".osim",), write_osim, ()),
+                 "actuators: SDFormat has no actuator element; the inputs' joints have no "
+                 "effort limit (Drake actuates them), the passive joints effort 0")),
+    ModelFormat("osim", (".osim",), write_osim,
+                ("frame orientations: the frames are Markers, which are points",)),
 )}
 
 
@@ -75,3 +80,19 @@ def model_files(source: ExportSource, fmt: ModelFormat, output: str | Path
         sidecar = springs_sidecar(source, Path(output).name)
         files.append((sidecar_path(output), canonical_json.dump_bytes(sidecar)))
     return files
+
+
+def write_model(source: ExportSource, fmt: ModelFormat, output: str | Path) -> dict[str, Any]:
+    """Write every file of the export, each atomically — the meshes (their directory made) and
+    the sidecar first, the model file last, so a model file never names a missing file — and
+    return the summary the command prints."""
+    files = model_files(source, fmt, output)
+    for path, data in files[1:]:
+        path.parent.mkdir(exist_ok=True)
+        atomic_write_bytes(path, data)
+    atomic_write_bytes(files[0][0], files[0][1])
+    tree = source.tree
+    return {"format": fmt.name, "rig": source.rig, "segments": source.segments,
+            "files": [str(path) for path, _ in files], "bodies": len(tree.bodies),
+            "coordinates": tree.coordinate_count, "total_mass_kg": tree.total_mass_kg,
+            "provenance": source.provenance, "not_held": list(fmt.not_held)}

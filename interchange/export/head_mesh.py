@@ -13,11 +13,13 @@ whatever the mesh says (``interchange inertia --update`` puts the mesh's into th
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from interchange._version import __version__
 from interchange.errors import InterchangeError
 from interchange.export.xml_text import num
 from interchange.head.assembly import evaluate, head_rotation_from_mesh
@@ -68,6 +70,7 @@ def head_visuals(manifest_path: str | Path, tree: MultibodyTree, handedness: str
         paths = [("envelope", manifest.envelope_path)]
     else:
         paths = [(p.name, p.mesh_path) for p in manifest.parts if p.kind == "mesh"]
+    digest = hashlib.sha256(Path(manifest_path).read_bytes()).hexdigest()
     visuals = []
     for name, path in paths:
         vertices, faces = read_mesh(path)
@@ -75,6 +78,8 @@ def head_visuals(manifest_path: str | Path, tree: MultibodyTree, handedness: str
         file_name = f"head_{name}.obj"
         visuals.append(Visual("head", f"head_{name}", f"{directory}/{file_name}",
                               obj_bytes(in_body, np.asarray(faces, int),
-                                        f"{Path(path).name} from {Path(manifest_path).name}, "
-                                        "in the head body's frame (the shaft tip), metres")))
+                                        f"written by interchange {__version__}: "
+                                        f"{Path(path).name} of {Path(manifest_path).name} "
+                                        f"(sha256 {digest}), in the head body's frame (the "
+                                        "shaft tip), metres")))
     return visuals

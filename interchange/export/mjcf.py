@@ -7,8 +7,8 @@ three hinges about x, y, z in one body (MuJoCo composes a body's joints in order
 the tree's convention), a ``free`` joint a ``freejoint``, a ``fixed`` joint none. Springs and
 dampers are the hinges' ``stiffness`` and ``damping`` (rest angle 0: ``springref`` 0); every input
 is a ``motor`` (gear 1: the control is the torque in N·m). Gravity is the tree's; the time step
-and integrator are MuJoCo's defaults (this project's own runs declare theirs:
-docs/club-model.md). A head mesh is a ``mesh`` asset and a visual-only geom (no contact,
+and integrator are those this project's MuJoCo adapter runs (:data:`INTEGRATOR`,
+:data:`TIME_STEP_S`). A head mesh is a ``mesh`` asset and a visual-only geom (no contact,
 density 0) on the head body.
 """
 
@@ -23,7 +23,16 @@ from interchange.export.xml_text import document_bytes, num, sub, vec
 from interchange.multibody.tree import FIXED, FREE, WORLD
 from interchange.spatial import matrix_to_quat
 
-__all__ = ["write_mjcf"]
+__all__ = ["write_mjcf", "INTEGRATOR", "TIME_STEP_S"]
+
+#: The settings this project's MuJoCo adapter runs (backends/mujoco_backend.py, checked equal in
+#: tests/test_export.py): the discrete integrator, which integrates joint stiffness and damping
+#: implicitly, so the shaft's stiff torsion modes do not limit the step; MuJoCo's defaults
+#: (Euler at 2 ms, explicit stiffness) blow up within milliseconds.
+INTEGRATOR = "discrete"
+#: Time step per rig: the adapter's declared step, and the swing's at most 1e-5 s
+#: (interchange/swing/simulate.py).
+TIME_STEP_S = {"cantilever": 1e-4, "free": 1e-4, "swing": 1e-5}
 
 
 def write_mjcf(source: ExportSource) -> bytes:
@@ -31,7 +40,8 @@ def write_mjcf(source: ExportSource) -> bytes:
     tree = source.tree
     root = ET.Element("mujoco", model=tree.name)
     sub(root, "compiler", angle="radian", autolimits="true")
-    sub(root, "option", gravity=vec(tree.gravity_in_world_m_s2))
+    sub(root, "option", timestep=num(TIME_STEP_S[source.rig]), integrator=INTEGRATOR,
+        gravity=vec(tree.gravity_in_world_m_s2))
     if source.visuals:
         assets = sub(root, "asset")
         for visual in source.visuals:

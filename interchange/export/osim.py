@@ -1,18 +1,17 @@
-"""The tree as an OpenSim 4 model file (``.osim``; loads with ``opensim.Model(path)``).
-
-A ``Body`` per tree body (mass, ``mass_center``, ``inertia`` about the CoM in body axes: Ixx Iyy
-Izz Ixy Ixz Iyz, the tensor's elements). Each joint's parent frame is a ``PhysicalOffsetFrame``
-at J (translation and body-fixed x-y-z Euler angles); the child frame is the child body's
-(turned for a pin). A ``gimbal_xyz`` joint is a ``GimbalJoint`` (Simbody's body-fixed x-y-z
-gimbal: R = Rx(q₀) Ry(q₁) Rz(q₂), the tree's convention, coordinates ``NAME_x``, ``_y``,
-``_z``), a ``revolute`` joint a ``PinJoint`` with both frames turned so that their z is the axis
-(R_a with R_a z = a in J and in the child: child = J R_a Rz(q) R_aᵀ = J R(a, q)), a ``fixed``
-joint a ``WeldJoint``, a ``free`` joint a ``FreeJoint`` (coordinates ``NAME_rx`` … ``NAME_tz``,
-zero at the reference pose). Every coordinate with a spring or damper carries a
+"""The tree as an OpenSim 4 model file (``.osim``; loads with ``opensim.Model(path)``). A ``Body``
+per tree body (mass, ``mass_center``, ``inertia`` about the CoM in body axes: Ixx Iyy Izz Ixy
+Ixz Iyz, the tensor's elements). Each joint's parent frame is a ``PhysicalOffsetFrame`` at J
+(translation and body-fixed x-y-z Euler angles); the child frame is the child body's (turned
+for a pin). A ``gimbal_xyz`` joint is a ``GimbalJoint`` (Simbody's body-fixed x-y-z gimbal: R =
+Rx(q₀) Ry(q₁) Rz(q₂), the tree's convention, coordinates ``NAME_x``, ``_y``, ``_z``), a
+``revolute`` joint a ``PinJoint`` with both frames turned so that their z is the axis (R_a with
+R_a z = a in J and in the child: child = J R_a Rz(q) R_aᵀ = J R(a, q)), a ``fixed`` joint a
+``WeldJoint``, a ``free`` joint a ``FreeJoint`` (coordinates ``NAME_rx`` … ``NAME_tz``, zero at
+the reference pose). Every coordinate with a spring or damper carries a
 ``SpringGeneralizedForce`` (stiffness k, rest length 0, viscosity c); every input is a
 ``CoordinateActuator`` (optimal force 1 N·m: the control is the torque). The tree's frames are
-``Marker``s. Gravity is the model's ``<gravity>``. A head mesh is a ``Mesh`` attached to the head
-body.
+``Marker``s (a marker is a point: the frames' orientations are not held). Gravity is the
+model's ``<gravity>``. A head mesh is a ``Mesh`` attached to the head body.
 """
 
 from __future__ import annotations
@@ -25,6 +24,7 @@ import numpy as np
 from interchange.export.source import ExportSource
 from interchange.export.xml_text import document_bytes, num, sub, vec
 from interchange.multibody.tree import FIXED, FREE, GIMBAL_XYZ, REVOLUTE, WORLD, Joint
+from interchange.spatial import rotation_about_axis
 
 __all__ = ["write_osim", "euler_xyz", "FREE_COORDINATES"]
 
@@ -33,26 +33,26 @@ FREE_COORDINATES = ("rx", "ry", "rz", "tx", "ty", "tz")
 
 
 def euler_xyz(rotation: np.ndarray) -> tuple[float, float, float]:
-    """Body-fixed x-y-z Euler angles (a, b, c) of ``rotation`` = Rx(a) Ry(b) Rz(c)."""
+    """Body-fixed x-y-z Euler angles (a, b, c) of ``rotation`` = Rx(a) Ry(b) Rz(c); b from
+    atan2 (accurate at every angle, where asin loses half the digits near ±90°)."""
     r = np.asarray(rotation, float)
-    b = math.asin(max(-1.0, min(1.0, float(r[0, 2]))))
-    if abs(r[0, 2]) > 1.0 - 1e-12:  # gimbal lock: c folded into a
+    cos_b = math.hypot(r[0, 0], r[0, 1])
+    b = math.atan2(r[0, 2], cos_b)
+    if cos_b < 1e-12:  # gimbal lock: c folded into a
         return math.atan2(r[2, 1], r[1, 1]), b, 0.0
     return math.atan2(-r[1, 2], r[2, 2]), b, math.atan2(-r[0, 1], r[0, 0])
 
 
 def _turn_z_to(axis: np.ndarray) -> np.ndarray:
-    """A rotation taking z to the unit vector ``axis`` (the identity for z itself)."""
+    """A rotation taking z to the unit vector ``axis``: about z × axis by the angle between
+    them (atan2: accurate for any axis, −z included, where it is a half turn about x)."""
     z = np.array([0.0, 0.0, 1.0])
     a = np.asarray(axis, float)
-    c = float(z @ a)
-    if c > 1.0 - 1e-15:
-        return np.eye(3)
-    if c < -1.0 + 1e-15:
-        return np.diag([1.0, -1.0, -1.0])
-    v = np.cross(z, a)
-    k = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-    return np.eye(3) + k + k @ k / (1.0 + c)
+    normal = np.cross(z, a)
+    sine = float(np.linalg.norm(normal))
+    if sine < 1e-15:
+        return np.eye(3) if a[2] > 0.0 else np.diag([1.0, -1.0, -1.0])
+    return rotation_about_axis(normal / sine, math.atan2(sine, float(z @ a)))
 
 
 def _path(body: str) -> str:

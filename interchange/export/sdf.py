@@ -22,7 +22,7 @@ import numpy as np
 from interchange.export.source import ExportSource
 from interchange.export.xml_text import AxisJoint, axis_joints, document_bytes, num, rpy, sub, vec
 from interchange.multibody.kinematics import body_poses
-from interchange.multibody.tree import FIXED, FREE, MultibodyTree
+from interchange.multibody.tree import FIXED, FREE, WORLD, MultibodyTree
 from interchange.spatial import RigidTransform
 
 __all__ = ["write_sdf"]
@@ -70,6 +70,8 @@ def _joint(model: ET.Element, joint: AxisJoint) -> None:
     limit = sub(axis, "limit")
     sub(limit, "lower", "-1e16")
     sub(limit, "upper", "1e16")
+    if joint.input is None:  # Drake actuates every joint whose effort is not 0
+        sub(limit, "effort", "0")
     dynamics = sub(axis, "dynamics")
     sub(dynamics, "damping", num(joint.damping_nms_rad))
     sub(dynamics, "spring_reference", "0")
@@ -100,10 +102,14 @@ def write_sdf(source: ExportSource) -> bytes:
     for joint in joints:
         if joint.kind != FREE:
             _joint(model, joint)
+    for frame in tree.frames:
+        element = sub(model, "frame", name=frame.name,
+                      attached_to="__model__" if frame.body == WORLD else frame.body)
+        _pose(element, frame.pose_in_body)
     inputs = [f"{j.input}→{j.name}" for j in joints if j.input is not None]
     model.append(ET.Comment(f" gravity (a model file cannot hold it): "
                             f"{vec(tree.gravity_in_world_m_s2)} m/s^2 in the world frame "))
     if inputs:
-        model.append(ET.Comment(" actuated joints (SDFormat has no actuator element): "
-                                + ", ".join(inputs) + " "))
+        model.append(ET.Comment(" actuated joints (no effort limit: Drake actuates them; the "
+                                "passive joints have effort 0): " + ", ".join(inputs) + " "))
     return document_bytes(root, source.comment())

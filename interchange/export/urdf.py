@@ -97,10 +97,13 @@ def write_urdf(source: ExportSource) -> bytes:
 
 
 def springs_sidecar(source: ExportSource, model_file: str) -> dict[str, Any]:
-    """The springs and dampers URDF cannot hold, one row per coordinate (JSON, SI)."""
+    """What URDF cannot hold: the springs and dampers, one row per coordinate, and the tree's
+    frames (link, xyz, rpy as in ``<origin>``; JSON, SI)."""
     rows = [{"joint": j.name, "stiffness_nm_rad": j.stiffness_nm_rad,
              "damping_nms_rad": j.damping_nms_rad, "rest_angle_rad": 0.0}
             for j in axis_joints(source.tree) if j.coordinate is not None]
+    frames = [{"name": f.name, "link": f.body, "xyz": f.pose_in_body.translation.tolist(),
+               "rpy": list(rpy(f.pose_in_body.rotation))} for f in source.tree.frames]
     return {"format": SIDECAR_FORMAT, "model_file": model_file,
             "law": "tau = -stiffness * q - damping * qdot on each joint, in N·m",
-            "provenance": source.provenance, "joints": rows}
+            "provenance": source.provenance, "joints": rows, "frames": frames}

@@ -162,9 +162,10 @@ def read_coordinates(traj: DeliveryTrajectory, source: str) -> TrajectoryCoordin
     inputs = tree.inputs()
     input_names = block.get("input_names")
     if (not isinstance(input_names, list) or not input_names
-            or any(name not in inputs for name in input_names)):
-        raise _fail(source, "/input_names", f"must name inputs of the tree ({', '.join(inputs)})",
-                    input_names)
+            or any(name not in inputs for name in input_names)
+            or len(set(input_names)) != len(input_names)):
+        raise _fail(source, "/input_names", "must name inputs of the tree, each once "
+                    f"({', '.join(inputs)})", input_names)
     return TrajectoryCoordinates(
         names=names,
         positions_rad=_matrix(block, "positions_rad", (n, len(names)), source),

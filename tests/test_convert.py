@@ -503,3 +503,15 @@ def test_c3d_with_a_foreign_interchange_group(work, capsys):
     bad = work / "numeric-group.c3d"
     c3d.write(str(bad))
     _refused(capsys, bad, work / "numeric-group.json", "INTERCHANGE:FORMAT", "must hold text")
+
+
+def test_a_format_whose_library_is_missing_is_a_usage_error(work, plain_json, monkeypatch, capsys):
+    """A core install without ezc3d still converts every other format; asking for C3D says
+    which package to install (exit 2) and writes nothing."""
+    monkeypatch.setitem(sys.modules, "ezc3d", None)  # import ezc3d now raises ImportError
+    out = work / "no-ezc3d.c3d"
+    code, _, err = _run(capsys, "convert", str(plain_json), "-o", str(out))
+    assert code == 2 and "needs the ezc3d package" in err and "pip install" in err
+    assert not out.exists()
+    code, _, err = _run(capsys, "convert", str(plain_json), "-o", str(work / "still.csv"))
+    assert code == 0, err

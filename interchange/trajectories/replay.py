@@ -31,10 +31,7 @@ head budgets are the engines' kinematic precision. :class:`ReplayResult` holds t
 
 from __future__ import annotations
 
-import importlib.resources
-import math
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -46,6 +43,12 @@ from interchange.trajectories.coordinates import (
     TrajectoryCoordinates,
     read_coordinates,
 )
+from interchange.trajectories.replay_budgets import (
+    BUDGETS_FILE,
+    HEAD_KEYS,
+    ReplayBudgets,
+    load_budgets,
+)
 from interchange.wire.models.delivery_trajectory import DeliveryTrajectory
 
 __all__ = ["replay", "ReplayResult", "ReplayBudgets", "Check", "load_budgets", "interval_torques",
@@ -53,9 +56,6 @@ __all__ = ["replay", "ReplayResult", "ReplayBudgets", "Check", "load_budgets", "
            "REPLAY_VERSION"]
 
 REPLAY_VERSION = "interchange/replay/v1"
-#: The bundled budgets (package data of interchange.trajectories).
-BUDGETS_FILE = "replay_budgets.toml"
-BUDGETS_VERSION = "interchange/replay-budgets/v1"
 #: The frame whose pose and twist the head samples record.
 HEAD_FRAME = "head_cg"
 #: A last interval shorter than this fraction of the others is too short to read an
@@ -69,102 +69,6 @@ DEFECTS = {
     "scaled-inputs": "the held inputs scaled by 1.05 (a torque unit or gain error)",
     "stale-coordinates": "positions and velocities one sample late (a logging off-by-one)",
 }
-
-
-# ----------------------------------------------------------------------------- budgets
-
-@dataclass(frozen=True)
-class ReplayBudgets:
-    """The budgets file, read and checked (docs/trajectories.md, "Replay budgets")."""
-
-    source: str
-    factor: float
-    sampling: dict[str, Any]
-    integrator: dict[str, dict[str, Any]]
-    head: dict[str, dict[str, Any]]
-
-    def torque_relative(self, engine: str, step_s: float, sample_s: float,
-                        kind: str) -> tuple[float, str]:
-        """(budget relative to the torque scale U, its reason) for the ``kind`` ("input" or
-        "passive") residual of a trajectory from ``engine`` at ``step_s`` sampled every
-        ``sample_s``: factor × (the integrator's term + the sampling's c Δ²)."""
-        entry = self.integrator[engine]
-        if f"{kind}_per_s" in entry:
-            integrator = entry[f"{kind}_per_s"] * step_s
-        else:
-            integrator = entry[f"{kind}_relative"]
-        sampling = self.sampling[f"{kind}_per_s2"] * sample_s ** 2
-        return (self.factor * (integrator + sampling),
-                f"{self.factor:g} × (A's integrator: {entry['reason']} + sampling: "
-                f"{self.sampling['reason']})")
-
-
-_HEAD_KEYS = ("position_m", "orientation_rad", "angular_velocity_rad_s", "linear_velocity_m_s")
-
-
-def _budget_error(source: str, key: str, constraint: str, value: Any) -> InterchangeError:
-    return InterchangeError(f"{source}: replay budgets: at {key}: {constraint} (found {value!r})")
-
-
-def _positive(table: dict[str, Any], key: str, where: str, source: str,
-              zero_ok: bool = False) -> float:
-    value = table.get(key)
-    ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
-          and math.isfinite(value) and (value >= 0 if zero_ok else value > 0))
-    if not ok:
-        raise _budget_error(source, f"{where}.{key}", "must be a finite number "
-                            f"{'≥' if zero_ok else '>'} 0", value)
-    return float(value)
-
-
-def _reason(table: dict[str, Any], where: str, source: str) -> str:
-    reason = table.get("reason")
-    if not isinstance(reason, str) or not reason.strip():
-        raise _budget_error(source, f"{where}.reason", "every budget states its reason", reason)
-    return reason
-
-
-def load_budgets(path: str | Path | None = None) -> ReplayBudgets:
-    """The budgets in ``path`` (default: the bundled :data:`BUDGETS_FILE`)."""
-    import tomllib
-
-    from interchange.wire.jsonio import read_toml_file
-
-    if path is None:
-        source = f"<bundled {BUDGETS_FILE}>"
-        text = importlib.resources.files("interchange.trajectories").joinpath(BUDGETS_FILE)
-        data = tomllib.loads(text.read_text(encoding="utf-8"))
-    else:
-        source, data = str(path), read_toml_file(path, "replay budgets")
-    if data.get("budgets_version") != BUDGETS_VERSION:
-        raise _budget_error(source, "budgets_version", f"must be {BUDGETS_VERSION!r}",
-                            data.get("budgets_version"))
-    factor = _positive(data, "factor", "", source)
-    sampling = data.get("sampling")
-    if not isinstance(sampling, dict):
-        raise _budget_error(source, "sampling", "must be a table", sampling)
-    for key in ("input_per_s2", "passive_per_s2"):
-        _positive(sampling, key, "sampling", source)
-    _reason(sampling, "sampling", source)
-    tables = {}
-    for name in ("integrator", "head"):
-        table = data.get(name)
-        if not isinstance(table, dict) or not table:
-            raise _budget_error(source, name, "must be a table of engines", table)
-        tables[name] = table
-    for engine, entry in tables["integrator"].items():
-        where = f"integrator.{engine}"
-        for kind in ("input", "passive"):
-            if f"{kind}_per_s" in entry:
-                _positive(entry, f"{kind}_per_s", where, source)
-            else:
-                _positive(entry, f"{kind}_relative", where, source, zero_ok=True)
-        _reason(entry, where, source)
-    for engine, entry in tables["head"].items():
-        for key in _HEAD_KEYS:
-            _positive(entry, key, f"head.{engine}", source)
-        _reason(entry, f"head.{engine}", source)
-    return ReplayBudgets(source, factor, sampling, tables["integrator"], tables["head"])
 
 
 # ----------------------------------------------------------------------------- the estimator
@@ -330,73 +234,65 @@ def _source_engine(traj: DeliveryTrajectory) -> str:
     return traj.engine_metadata.source_backend.split(" ", 1)[0].strip().lower()
 
 
-def replay(traj: DeliveryTrajectory, source: str, backend_name: str,
-           budgets: ReplayBudgets | None = None, defect: str | None = None) -> ReplayResult:
-    """Play ``traj`` (read from ``source``, named in errors) in ``backend_name`` and judge it
-    (module docstring). ``defect`` plants one of :data:`DEFECTS` first."""
-    from interchange.backends.base import get_backend
-    from interchange.backends.plant import TreePlant
-    from interchange.swing.simulate import interpolate_rotation, swing_settings
-
-    backend = get_backend(backend_name)          # an unknown or missing engine: exit 2
-    budgets = budgets or load_budgets()
-    coords = read_coordinates(traj, source)
-    if defect is not None:
-        coords = plant_defect(coords, defect)
-    times, dt, w = _grid(traj, source)
-    engine_a = _source_engine(traj)
+def _check_budgets_cover(traj: DeliveryTrajectory, source: str, budgets: ReplayBudgets,
+                         engine_a: str, engine_b: str) -> None:
     if engine_a not in budgets.integrator:
         raise DocumentError(source, [Violation(
             "/engine_metadata/source_backend", f"replay has integrator budgets for "
             f"{', '.join(budgets.integrator)} ({budgets.source}), not this engine",
             traj.engine_metadata.source_backend)])
-    for engine in {engine_a, backend.name}:
+    for engine in {engine_a, engine_b}:
         if engine not in budgets.head:
             raise InterchangeError(f"{budgets.source}: replay budgets: no head budget for "
                                    f"{engine!r} (has {', '.join(budgets.head)})")
-    step_a = float(traj.engine_metadata.time_step_s)
 
-    q, v = coords.positions_rad, coords.velocities_rad_s
-    held = coords.inputs_held_nm
-    n = coords.sample_count
-    # The grid: the impact sample (w < 1) replaced by the grid sample ending its interval.
+
+def _grid_states(q: np.ndarray, v: np.ndarray, w: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """The states on the grid — the impact sample (w < 1) replaced by the grid sample that ends
+    its interval (module docstring) — and the number of intervals judged."""
     q_grid, v_grid = q.copy(), v.copy()
-    judged = n - 1
+    judged = len(q) - 1
     if w < 1.0:
         q_grid[-1] = q[-2] + (q[-1] - q[-2]) / w
         v_grid[-1] = v[-2] + (v[-1] - v[-2]) / w
         if w < MIN_LAST_FRACTION:
-            judged = n - 2
+            judged -= 1
+    return q_grid, v_grid, judged
 
+
+def _in_engine(backend, coords: TrajectoryCoordinates, q: np.ndarray, v: np.ndarray, w: float,
+               dt: float) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, Any], int]:
+    """B's torques per judged interval, B's head at every sample (at impact interpolated from
+    the grid as A's was) and B's settings."""
+    from interchange.backends.plant import TreePlant
+    from interchange.swing.simulate import interpolate_rotation, swing_settings
+
+    q_grid, v_grid, judged = _grid_states(q, v, w)
     tree = coords.tree
     plant = TreePlant(backend.build(tree, swing_settings(backend, tree)))
     try:
         plant.reset()
         tau = interval_torques(plant, q_grid[:judged + 1], v_grid[:judged + 1], dt)
-        head_q = np.vstack([q[:-1], q_grid[-1:]])
-        head_v = np.vstack([v[:-1], v_grid[-1:]])
-        position, rotation, omega, vel = _head_readings(plant, head_q, head_v)
-        settings_json = plant.settings.to_json()
+        position, rotation, omega, vel = _head_readings(
+            plant, np.vstack([q[:-1], q_grid[-1:]]), np.vstack([v[:-1], v_grid[-1:]]))
+        settings = plant.settings.to_json()
     finally:
         plant.close()
-    if w < 1.0:  # B's head at impact, interpolated from the grid as A's was
+    if w < 1.0:
         position[-1] = (1 - w) * position[-2] + w * position[-1]
         omega[-1] = (1 - w) * omega[-2] + w * omega[-1]
         vel[-1] = (1 - w) * vel[-2] + w * vel[-1]
         rotation[-1] = interpolate_rotation(rotation[-2], rotation[-1], w)
+    head = {"position": position, "rotation": rotation, "omega": omega, "v": vel}
+    return tau, head, settings, judged
 
-    index = tree.inputs()
-    input_cols = [index[name] for name in coords.input_names]
-    u = np.zeros_like(tau)
-    u[:, input_cols] = held[:judged]
-    residual = tau - u
-    scale = float(np.abs(held).max())
-    if scale <= 0.0:
-        raise DocumentError(source, [Violation(POINTER + "/inputs_held_nm", "replay judges "
-                                               "torques relative to the largest input; all "
-                                               "are zero", 0.0)])
-    mid_t = 0.5 * (times[:judged] + times[1:judged + 1])
-    mid_t[-1] = times[judged - 1] + 0.5 * dt  # the recovered last interval's midpoint
+
+def _torque_statistics(coords: TrajectoryCoordinates, residual: np.ndarray, scale: float,
+                       mid_t: np.ndarray, input_cols: list[int]
+                       ) -> tuple[list[dict[str, Any]], dict[str, Any], list[dict[str, Any]]]:
+    """Per input, for the passive coordinates together, and per passive coordinate: the worst
+    and RMS residual (N·m), the worst relative to ``scale`` and when."""
+    held = coords.inputs_held_nm
 
     def stats(col: int) -> dict[str, Any]:
         r = np.abs(residual[:, col])
@@ -407,32 +303,42 @@ def replay(traj: DeliveryTrajectory, source: str, backend_name: str,
 
     inputs = [{**stats(c), "max_abs_input_nm": float(np.abs(held[:, j]).max())}
               for j, c in enumerate(input_cols)]
-    passive_cols = [c for c in range(tree.coordinate_count) if c not in input_cols]
-    passive_rows = [stats(c) for c in passive_cols]
-    if passive_rows:
-        worst = max(passive_rows, key=lambda r: r["max_abs_nm"])
-        block = residual[:, passive_cols]
-        passive = {"coordinates": len(passive_cols), "max_abs_nm": worst["max_abs_nm"],
-                   "rms_nm": float(np.sqrt(np.mean(block * block))),
-                   "max_relative": worst["max_relative"], "worst_coordinate": worst["name"],
-                   "at_time_s": worst["at_time_s"]}
-    else:
-        passive = {"coordinates": 0, "max_abs_nm": 0.0, "rms_nm": 0.0, "max_relative": 0.0,
-                   "worst_coordinate": None, "at_time_s": None}
+    passive_cols = [c for c in range(coords.tree.coordinate_count) if c not in input_cols]
+    rows = [stats(c) for c in passive_cols]
+    if not rows:
+        return inputs, {"coordinates": 0, "max_abs_nm": 0.0, "rms_nm": 0.0,
+                        "max_relative": 0.0, "worst_coordinate": None, "at_time_s": None}, rows
+    worst = max(rows, key=lambda r: r["max_abs_nm"])
+    block = residual[:, passive_cols]
+    return inputs, {"coordinates": len(passive_cols), "max_abs_nm": worst["max_abs_nm"],
+                    "rms_nm": float(np.sqrt(np.mean(block * block))),
+                    "max_relative": worst["max_relative"], "worst_coordinate": worst["name"],
+                    "at_time_s": worst["at_time_s"]}, rows
 
+
+def _head_differences(traj: DeliveryTrajectory, head_b: dict[str, np.ndarray],
+                      times: np.ndarray) -> dict[str, dict[str, float]]:
+    """The worst and RMS difference between B's head and A's samples, and when."""
     recorded = _head_samples(traj)
     angle = np.array([np.linalg.norm(rotation_vector(a.T @ b))
-                      for a, b in zip(recorded["rotation"], rotation, strict=True)])
-    head_diffs = {"position_m": np.linalg.norm(position - recorded["position"], axis=1),
-                  "orientation_rad": angle,
-                  "angular_velocity_rad_s": np.linalg.norm(omega - recorded["omega"], axis=1),
-                  "linear_velocity_m_s": np.linalg.norm(vel - recorded["v"], axis=1)}
-    head = {}
-    for key, d in head_diffs.items():
+                      for a, b in zip(recorded["rotation"], head_b["rotation"], strict=True)])
+    diffs = {"position_m": np.linalg.norm(head_b["position"] - recorded["position"], axis=1),
+             "orientation_rad": angle,
+             "angular_velocity_rad_s": np.linalg.norm(head_b["omega"] - recorded["omega"],
+                                                      axis=1),
+             "linear_velocity_m_s": np.linalg.norm(head_b["v"] - recorded["v"], axis=1)}
+    out = {}
+    for key, d in diffs.items():
         k = int(d.argmax())
-        head[key] = {"max": float(d[k]), "rms": float(np.sqrt(np.mean(d * d))),
-                     "at_time_s": float(times[k])}
+        out[key] = {"max": float(d[k]), "rms": float(np.sqrt(np.mean(d * d))),
+                    "at_time_s": float(times[k])}
+    return out
 
+
+def _checks(budgets: ReplayBudgets, engine_a: str, engine_b: str, step_a: float, dt: float,
+            scale: float, inputs: list[dict[str, Any]], passive: dict[str, Any],
+            head: dict[str, dict[str, float]]) -> list[Check]:
+    """Every difference against its budget."""
     checks = []
     rel_in, why_in = budgets.torque_relative(engine_a, step_a, dt, "input")
     for row in inputs:
@@ -441,19 +347,56 @@ def replay(traj: DeliveryTrajectory, source: str, backend_name: str,
     rel_p, why_p = budgets.torque_relative(engine_a, step_a, dt, "passive")
     checks.append(Check("torque:passive", passive["max_abs_nm"], rel_p * scale, "N·m", why_p,
                         passive["at_time_s"]))
-    units = dict(zip(_HEAD_KEYS, ("m", "rad", "rad/s", "m/s"), strict=True))
-    for key in _HEAD_KEYS:
+    units = dict(zip(HEAD_KEYS, ("m", "rad", "rad/s", "m/s"), strict=True))
+    for key in HEAD_KEYS:
         # the coarser of A's recorded head and B's kinematics
-        coarse = max(sorted({engine_a, backend.name}), key=lambda e: budgets.head[e][key])
+        coarse = max(sorted({engine_a, engine_b}), key=lambda e: budgets.head[e][key])
         budget = budgets.factor * budgets.head[coarse][key]
         reason = (f"{budgets.factor:g} × the kinematic precision of {coarse}, the coarser of "
-                  f"{engine_a} and {backend.name}: {budgets.head[coarse]['reason']}")
+                  f"{engine_a} and {engine_b}: {budgets.head[coarse]['reason']}")
         checks.append(Check(f"head:{key}", head[key]["max"], budget, units[key], reason,
                             head[key]["at_time_s"]))
+    return checks
+
+
+def replay(traj: DeliveryTrajectory, source: str, backend_name: str,
+           budgets: ReplayBudgets | None = None, defect: str | None = None) -> ReplayResult:
+    """Play ``traj`` (read from ``source``, named in errors) in ``backend_name`` and judge it
+    (module docstring). ``defect`` plants one of :data:`DEFECTS` first."""
+    from interchange.backends.base import get_backend
+
+    backend = get_backend(backend_name)          # an unknown or missing engine: exit 2
+    budgets = budgets or load_budgets()
+    coords = read_coordinates(traj, source)
+    if defect is not None:
+        coords = plant_defect(coords, defect)
+    times, dt, w = _grid(traj, source)
+    engine_a = _source_engine(traj)
+    _check_budgets_cover(traj, source, budgets, engine_a, backend.name)
+    step_a = float(traj.engine_metadata.time_step_s)
+    held = coords.inputs_held_nm
+    scale = float(np.abs(held).max())
+    if scale <= 0.0:
+        raise DocumentError(source, [Violation(POINTER + "/inputs_held_nm", "replay judges "
+                                               "torques relative to the largest input; all "
+                                               "are zero", 0.0)])
+    tau, head_b, settings_json, judged = _in_engine(backend, coords, coords.positions_rad,
+                                                    coords.velocities_rad_s, w, dt)
+    index = coords.tree.inputs()
+    input_cols = [index[name] for name in coords.input_names]
+    u = np.zeros_like(tau)
+    u[:, input_cols] = held[:judged]
+    residual = tau - u
+    mid_t = 0.5 * (times[:judged] + times[1:judged + 1])
+    mid_t[-1] = times[judged - 1] + 0.5 * dt  # the recovered last interval's midpoint
+    inputs, passive, passive_rows = _torque_statistics(coords, residual, scale, mid_t,
+                                                       input_cols)
+    head = _head_differences(traj, head_b, times)
+    checks = _checks(budgets, engine_a, backend.name, step_a, dt, scale, inputs, passive, head)
     return ReplayResult(
         source=source, source_backend=traj.engine_metadata.source_backend,
         source_engine=engine_a, source_step_s=step_a, backend=backend.name,
         engine_version=backend.version(), settings=settings_json, sample_s=dt,
-        last_fraction=w, samples=n, intervals=judged, torque_scale_nm=scale, inputs=inputs,
-        passive=passive, passive_coordinates=passive_rows, head=head, checks=checks,
-        budgets=budgets.source, defect=defect, residual_nm=residual)
+        last_fraction=w, samples=coords.sample_count, intervals=judged, torque_scale_nm=scale,
+        inputs=inputs, passive=passive, passive_coordinates=passive_rows, head=head,
+        checks=checks, budgets=budgets.source, defect=defect, residual_nm=residual)

@@ -31,7 +31,7 @@ def cmd_export(args: argparse.Namespace) -> int:
         return 0
     model, *others = summary["files"]
     print(f"{fmt.name}: {model} ({summary['bodies']} bodies, {summary['coordinates']} "
-          f"coordinates, {summary['total_mass_kg'] * 1e3:.3f} g, rig {rig}, "
+          f"coordinates, {summary['total_mass_kg']:.6g} kg, rig {rig}, "
           f"{summary['segments']} segments)")
     for path in others:
         print(f"  {'sidecar' if path.endswith('.json') else 'mesh'}: {path}")

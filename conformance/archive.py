@@ -12,7 +12,7 @@ One file per run (JSON-encoded messages, ``jsonschema`` schemas from ``schemas/`
   (``interchange/conformance-comparison/v1``);
 * metadata ``interchange`` (project version, git revision), ``inputs`` (SHA-256 of every input
   document, the budgets file and the scenario files), ``engine/<name>`` (version and settings),
-  and ``status`` (complete or not, what finished, why it stopped);
+  and ``status`` (complete or not, what finished, what was skipped and why, why it stopped);
 * the input documents as attachments.
 
 The file is written to a temporary name and renamed when finished, so a path never holds a
@@ -212,10 +212,12 @@ class ArchiveWriter:
         for v in verdicts:
             self._message("/conformance/comparisons", "comparison", 0.0, v.to_json())
 
-    def close(self, complete: bool, reason: str = "") -> Path:
-        """Finish the file (status metadata last) and move it into place."""
+    def close(self, complete: bool, reason: str = "", skipped: list[str] | None = None) -> Path:
+        """Finish the file (status metadata last: complete or not, the runs finished and those
+        ``skipped``, with why) and move it into place."""
         self._writer.add_metadata("status", {"complete": "true" if complete else "false",
                                              "finished": json.dumps(self.finished),
+                                             "skipped": json.dumps(list(skipped or [])),
                                              "reason": reason})
         self._writer.finish()
         self._file.flush()

@@ -1,4 +1,5 @@
-"""JUnit XML of a conformance run: one test case per scenario × backend × reference × quantity,
+"""JUnit XML of a conformance run (and of a comparison of two runs, :func:`regression_junit_xml`):
+one test case per scenario × backend × reference × quantity,
 one test suite per scenario, so CI systems list every comparison and show failures with the
 error, the budget and the budget's reason. Deterministic (no timestamps, times 0)."""
 
@@ -8,7 +9,7 @@ from xml.etree import ElementTree as ET
 
 from interchange.conformance.runner import Verdict
 
-__all__ = ["junit_xml"]
+__all__ = ["junit_xml", "regression_junit_xml"]
 
 
 def _fmt(x: float | None) -> str:
@@ -35,6 +36,58 @@ def junit_xml(verdicts: list[Verdict]) -> bytes:
                                         message=f"error {_fmt(v.error)} {v.unit} > budget "
                                                 f"{_fmt(v.budget)} {v.unit}")
                 failure.text = v.reason
+    ET.indent(suites)
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(suites, encoding="utf-8") \
+        + b"\n"
+
+
+def regression_junit_xml(comparison) -> bytes:
+    """JUnit XML of ``interchange compare``: a suite 'verdicts' with one case per comparison
+    (failing when it regressed), a suite 'drift' with one case per engine quantity (failing
+    when it moved beyond its regression budget) and a suite 'runs' whose one case fails when
+    NEW did not finish. Deterministic."""
+    verdicts = comparison.verdicts
+    drifts = comparison.drifts
+    failures = sum(c.regression for c in verdicts) + sum(not d.passed for d in drifts) \
+        + len(comparison.incomplete)
+    suites = ET.Element("testsuites", name="interchange compare",
+                        tests=str(len(verdicts) + len(drifts) + 1), failures=str(failures),
+                        errors="0", time="0")
+    suite = ET.SubElement(suites, "testsuite", name="runs", tests="1",
+                          failures=str(len(comparison.incomplete)), errors="0", skipped="0",
+                          time="0")
+    case = ET.SubElement(suite, "testcase", classname="interchange.compare.runs",
+                         name="NEW finished", time="0")
+    if comparison.incomplete:
+        ET.SubElement(case, "failure", type="incomplete",
+                      message=comparison.incomplete[0]).text = comparison.incomplete[0]
+    suite = ET.SubElement(suites, "testsuite", name="verdicts", tests=str(len(verdicts)),
+                          failures=str(sum(c.regression for c in verdicts)), errors="0",
+                          skipped="0", time="0")
+    for c in verdicts:
+        scenario, backend, reference, quantity = c.key
+        case = ET.SubElement(suite, "testcase", classname=f"interchange.compare.{scenario}",
+                             name=f"{backend} vs {reference}: {quantity}", time="0")
+        row = c.to_json()
+        ET.SubElement(case, "system-out").text = (
+            f"{c.status}: error {_fmt(row['error']['base'])} -> {_fmt(row['error']['new'])} "
+            f"{c.unit}, margin {_fmt(row['margin']['base'])} -> {_fmt(row['margin']['new'])}")
+        if c.regression:
+            ET.SubElement(case, "failure", type=c.status,
+                          message=f"{c.status}: error {_fmt(row['error']['new'])} {c.unit} > "
+                                  f"budget {_fmt((c.new or {}).get('budget'))}"
+                          ).text = row["reason"] or ""
+    suite = ET.SubElement(suites, "testsuite", name="drift", tests=str(len(drifts)),
+                          failures=str(sum(not d.passed for d in drifts)), errors="0",
+                          skipped="0", time="0")
+    for d in drifts:
+        case = ET.SubElement(suite, "testcase",
+                             classname=f"interchange.compare.drift.{d.scenario}",
+                             name=f"{d.backend}: {d.quantity}", time="0")
+        ET.SubElement(case, "system-out").text = (
+            f"moved {_fmt(d.move)} {d.unit} of {_fmt(d.scale)}, budget {_fmt(d.budget)}")
+        if not d.passed:
+            ET.SubElement(case, "failure", type="moved", message=d.reason).text = d.reason
     ET.indent(suites)
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(suites, encoding="utf-8") \
         + b"\n"

@@ -157,13 +157,18 @@ def plan_suite(backends: list[str] | None = None, *, require: list[str] | str | 
 
 
 def run_planned(plan: SuitePlan, *, archive_path: str | Path | None = None,
-                junit_path: str | Path | None = None,
-                on_start: Callable[[Scenario, str], None] | None = None) -> SuiteResult:
-    """Run ``plan``; write the MCAP archive and the JUnit XML when their paths are given."""
+                junit_path: str | Path | None = None, timings_path: str | Path | None = None,
+                on_start: Callable[[Scenario, str], None] | None = None,
+                revision: str | None = None) -> SuiteResult:
+    """Run ``plan``; write the MCAP archive, the JUnit XML and the timings file
+    (:mod:`interchange.conformance.timings`) when their paths are given. ``revision``: the git
+    revision the archive records (default: the checkout's)."""
     from interchange.conformance.archive import ArchiveWriter
     from interchange.conformance.junit import junit_xml
+    from interchange.conformance.timings import timings_bytes
 
-    archive = ArchiveWriter(archive_path) if archive_path else None
+    archive = ArchiveWriter(archive_path, revision) if archive_path else None
+    skipped = [f"{row['name']}: {row['reason']}" for row in plan.skipped_backends]
     if archive is not None:
         archive.add_inputs(plan.scenarios, plan.budgets_path)
         for name in plan.backends:
@@ -186,7 +191,7 @@ def run_planned(plan: SuitePlan, *, archive_path: str | Path | None = None,
         raise
     finally:
         if archive is not None:
-            archive.close(complete, reason)
+            archive.close(complete, reason, skipped + (suite.skipped if suite else []))
     finished = list(archive.finished) if archive is not None else []
     if suite is None:
         return SuiteResult(plan, [], [], [], [], complete=False, stopped_because=reason,
@@ -194,6 +199,8 @@ def run_planned(plan: SuitePlan, *, archive_path: str | Path | None = None,
                            archived_runs=finished)
     if junit_path:
         atomic_write_bytes(junit_path, junit_xml(suite.verdicts))
+    if timings_path:
+        atomic_write_bytes(timings_path, timings_bytes(suite.outputs, archive_path))
     return SuiteResult(plan, suite.verdicts, suite.outputs, suite.skipped,
                        budget_usage(plan.budgets, suite.verdicts),
                        archive=str(archive_path) if archive_path else None,

@@ -44,7 +44,8 @@ def _plan(args: argparse.Namespace):
     plan = plan_suite(None if args.backends in (None, "all") else _names(args.backends),
                       require=require, scenarios=_names(args.scenarios) if args.scenarios else None,
                       budgets_path=args.budgets, defects=args.plant_defect or [])
-    for option, name in ((args.archive, "--archive"), (args.junit, "--junit")):
+    for option, name in ((args.archive, "--archive"), (args.junit, "--junit"),
+                         (args.timings, "--timings")):
         if option:
             check_output_path(option, name)
     return plan
@@ -105,7 +106,7 @@ def cmd_conform(args: argparse.Namespace) -> int:
     progress = _Progress(len(plan.scenarios) * len(plan.backends))
     try:
         result = run_planned(plan, archive_path=args.archive, junit_path=args.junit,
-                             on_start=progress.show)
+                             timings_path=args.timings, on_start=progress.show)
     finally:
         progress.clear()
     if not result.complete:

@@ -14,6 +14,7 @@ from interchange.cli import (
     counterfactual_commands,
     export_commands,
     fitting_commands,
+    history_commands,
     inertia_commands,
     replay_commands,
     swing_commands,
@@ -330,6 +331,57 @@ def _add_convert_command(sub) -> None:
     p.set_defaults(handler=convert_commands.cmd_convert)
 
 
+def _add_history_commands(sub) -> None:
+    """``compare`` (two runs), ``history add|list`` (a store of many) and ``dashboard``."""
+    p = sub.add_parser("compare", help="what moved between two conformance runs: inputs, "
+                                       "verdicts and each engine's results",
+                       description="Match two conformance archives' runs by scenario, backend "
+                                   "and quantity. Shows what changed in the inputs first, then "
+                                   "every comparison's error and margin in both runs, then how "
+                                   "far each engine's results and trajectories moved against "
+                                   "the regression budgets (docs/dashboards.md). Exit 0 no "
+                                   "regression, 1 regression (or an unreadable archive or "
+                                   "budgets file), 2 usage.")
+    p.add_argument("base", metavar="BASE.mcap", help="the reference run (e.g. the last good)")
+    p.add_argument("new", metavar="NEW.mcap", help="the run to judge")
+    p.add_argument("--budgets", metavar="FILE",
+                   help="regression budgets TOML (default: the bundled one)")
+    p.add_argument("--junit", metavar="FILE", help="write JUnit XML of the comparison")
+    _add_format(p)
+    p.set_defaults(handler=history_commands.cmd_compare)
+
+    p = sub.add_parser("history", help="keep a compact history of conformance runs")
+    actions = p.add_subparsers(dest="history_command", required=True, metavar="ACTION")
+    q = actions.add_parser("add", help="add a run's archive to a history store (verdicts, "
+                                       "results, wall times; not the archive itself)")
+    q.add_argument("archive", metavar="RUN.mcap")
+    q.add_argument("--store", required=True, metavar="DIR",
+                   help="the history directory (created when missing)")
+    q.add_argument("--timings", metavar="FILE",
+                   help="the run's interchange conform --timings file (for the speed trends)")
+    q.add_argument("--time", metavar="ISO8601",
+                   help="when the run happened (default: now), e.g. 2026-12-18T14:00:00Z")
+    q.set_defaults(handler=history_commands.cmd_history_add)
+    q = actions.add_parser("list", help="list the runs of a history store")
+    q.add_argument("--store", required=True, metavar="DIR")
+    _add_format(q)
+    q.set_defaults(handler=history_commands.cmd_history_list)
+
+    p = sub.add_parser("dashboard", help="write a static dashboard site of a history or of "
+                                         "archives",
+                       description="A self-contained site (Plotly embedded; nothing fetched "
+                                   "when viewed): the latest verdicts, every comparison's "
+                                   "error/budget ratio across runs, each engine's speed across "
+                                   "runs, the runs that regressed (linked to their "
+                                   "comparison) and the latest run's trajectories.")
+    p.add_argument("archives", nargs="*", metavar="RUN.mcap",
+                   help="archives, oldest first (instead of --store)")
+    p.add_argument("--store", metavar="DIR", help="a history store (interchange history add)")
+    p.add_argument("-o", "--output", required=True, metavar="SITE",
+                   help="the site directory (created; index.html inside)")
+    p.set_defaults(handler=history_commands.cmd_dashboard)
+
+
 def _add_replay_command(sub) -> None:
     """``interchange replay`` (interchange/cli/replay_commands.py)."""
     from interchange.trajectories.replay import DEFECTS
@@ -524,6 +576,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--budgets", metavar="FILE", help="budgets TOML (default: the bundled one)")
     p.add_argument("--archive", metavar="OUT.mcap", help="write an MCAP archive of the run")
     p.add_argument("--junit", metavar="FILE", help="write JUnit XML, one case per comparison")
+    p.add_argument("--timings", metavar="FILE",
+                   help="write each run's wall time, engine time and simulated span as JSON "
+                        "(interchange/conform-timings/v1; kept out of the archive, whose bytes "
+                        "depend only on the run), for interchange history add")
     p.add_argument("--plant-defect", metavar="NAME@BACKEND", action="append",
                    help="plant a deliberately broken model or plant in one backend, to see "
                         "the harness fail (repeatable, one per backend); names below")
@@ -550,6 +606,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_export_command(sub)
     _add_convert_command(sub)
     _add_replay_command(sub)
+    _add_history_commands(sub)
 
     p = sub.add_parser("version", help="print versions of interchange and its dependencies")
     _add_format(p)

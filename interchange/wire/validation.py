@@ -46,6 +46,10 @@ SCHEMA_FILES: dict[str, str] = {
     "interchange/conformance-budgets/v1": "conformance-budgets.v1.schema.json",
     "interchange/conformance-comparison/v1": "conformance-comparison.v1.schema.json",
     "interchange/conformance-result/v1": "conformance-result.v1.schema.json",
+    "interchange/conformance-regression-budgets/v1":
+        "conformance-regression-budgets.v1.schema.json",
+    "interchange/conform-timings/v1": "conform-timings.v1.schema.json",
+    "interchange/history-record/v1": "history-record.v1.schema.json",
     "foxglove.FrameTransform": "foxglove-frame-transform.schema.json",
 }
 

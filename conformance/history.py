@@ -1,0 +1,276 @@
+"""A history of conformance runs: a compact index in a directory (``interchange history add``).
+
+A store is a directory holding
+
+* ``index.jsonl``: a header line ``{"history_version": "interchange/history/v1"}``, then one
+  ``interchange/history-record/v1`` record per run (compact JSON, one line each), ordered by
+  time: the run's provenance, its verdict rows (the reason only for failures), its scalar
+  results, a fingerprint of each trajectory (last sample and peak of each channel) and its wall
+  times — a few kB per run, not the archive's megabytes;
+* ``latest-trajectories.json``: the newest run's trajectories (head speed, lead/lag, droop,
+  twist per scenario and engine), at most :data:`TRAJECTORY_POINTS` points each, for the
+  dashboard's plots.
+
+Both files are replaced atomically, so an interrupted ``add`` leaves the store as it was. A
+record's run id is the first 12 hex digits of SHA-256(archive SHA-256 + time): the same
+archive added at two times is two runs (a rerun of one revision times the engines again), the
+same archive at the same time is refused as a duplicate.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import hashlib
+import json
+import math
+import time
+from dataclasses import dataclass
+from datetime import UTC
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import numpy as np
+
+from interchange.atomic_io import atomic_write_bytes
+from interchange.conformance.record import RunRecord, read_run
+from interchange.conformance.timings import file_sha256, read_timings
+from interchange.errors import DocumentError, InterchangeError, UsageError
+from interchange.wire.jsonio import check_file_size, parse_json
+from interchange.wire.validation import schema_for, schema_violations
+
+__all__ = ["HISTORY_VERSION", "RECORD_VERSION", "TRAJECTORY_POINTS", "History", "add_run",
+           "read_history", "record_of", "as_run_record", "latest_trajectories",
+           "trajectory_summary",
+           "parse_time_utc"]
+
+HISTORY_VERSION = "interchange/history/v1"
+RECORD_VERSION = "interchange/history-record/v1"
+INDEX = "index.jsonl"
+LATEST = "latest-trajectories.json"
+#: The most points a stored trajectory channel keeps (every k-th sample, and the last).
+TRAJECTORY_POINTS = 600
+#: Largest index read (bytes): ~10 kB per run, so ~50 000 runs.
+MAX_INDEX_BYTES = 512 * 1024 * 1024
+_PLOTTED = ("head_speed_m_s", "lead_lag_m", "droop_m", "twist_rad")
+
+
+def _dumps(value: Any) -> str:
+    return json.dumps(value, separators=(",", ":"), sort_keys=True, ensure_ascii=False,
+                      allow_nan=False)
+
+
+def parse_time_utc(text: str | None) -> str:
+    """``text`` (ISO 8601, e.g. 2026-12-18T14:00:00Z) as the store's UTC form; None: now."""
+    if text is None:
+        return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+    from datetime import datetime
+
+    try:
+        moment = datetime.fromisoformat(text.replace("Z", "+00:00"))
+    except ValueError:
+        raise UsageError(f"--time {text!r}: not an ISO 8601 time (e.g. 2026-12-18T14:00:00Z)"
+                         ) from None
+    if moment.tzinfo is None:
+        raise UsageError(f"--time {text!r}: give the time zone (Z for UTC)")
+    return moment.astimezone(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def _shown(value: Any) -> Any:
+    """A verdict's error or budget as the history keeps it: six significant digits (it is shown
+    and its ratio drawn; the archive keeps every digit, and the drift is judged on the results,
+    kept in full); null for a missing or non-finite number."""
+    if not isinstance(value, (int, float)) or isinstance(value, bool) \
+            or not math.isfinite(value):
+        return None
+    return float(f"{value:.6g}")
+
+
+def _own_settings(run: RunRecord) -> dict[str, dict[str, Any]]:
+    """Each run's settings where they differ from its engine's declared ones (a scenario's
+    fixed step, typically): the rest is in ``engines``."""
+    own = {}
+    for key, settings in sorted(run.settings.items()):
+        declared = run.engines.get(key.split("/", 1)[1], {}).get("settings", {})
+        own[key] = {k: v for k, v in settings.items() if declared.get(k) != v}
+    return own
+
+
+def _full_settings(record: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    return {key: {**record["engines"].get(key.split("/", 1)[1], {}).get("settings", {}),
+                  **own} for key, own in record["settings"].items()}
+
+
+def trajectory_summary(channels: dict[str, np.ndarray]) -> dict[str, list[float]]:
+    """A trajectory's fingerprint for the history, which keeps no samples: per channel its
+    last sample and its largest magnitude over the run (the sample count and the final time
+    for the time axis). Any change of the motion moves one of them; compared between runs as
+    ``trajectory/CHANNEL``, like the archive's full channels."""
+    summary: dict[str, list[float]] = {}
+    for name, values in channels.items():
+        values = np.asarray(values, float)
+        if not len(values):
+            summary[name] = []
+        elif name == "time_s":
+            summary[name] = [float(len(values)), float(values[-1])]
+        else:
+            summary[name] = [float(x) for x in np.atleast_1d(values[-1])] \
+                + [float(np.max(np.abs(values)))]
+    return summary
+
+
+def record_of(run: RunRecord, archive_sha256: str, time_utc: str,
+              timings: dict[str, Any] | None) -> dict[str, Any]:
+    """The history record of a run read from its archive (and its timings, when given)."""
+    rows = [[v["scenario"], v["backend"], v["reference"], v["quantity"], v.get("unit", ""),
+             _shown(v.get("error")), _shown(v.get("budget")), bool(v["pass"]),
+             v.get("budget_entry"), None if v["pass"] else v.get("reason", "")]
+            for v in run.verdicts]
+    run_id = hashlib.sha256(f"{archive_sha256} {time_utc}".encode()).hexdigest()[:12]
+    return {"record_version": RECORD_VERSION, "run_id": run_id, "time_utc": time_utc,
+            "archive_sha256": archive_sha256, "archive_name": Path(run.source).name,
+            "version": run.version, "revision": run.revision, "complete": run.complete,
+            "reason": run.reason, "inputs": run.inputs, "engines": run.engines,
+            "finished": run.finished, "skipped": run.skipped, "verdicts": rows,
+            "values": run.values, "settings": _own_settings(run),
+            "trajectory_summary": {key: trajectory_summary(ch)
+                                   for key, ch in sorted(run.trajectories.items())},
+            "timings": None if timings is None else timings["runs"],
+            "host": None if timings is None else timings["host"]}
+
+
+def as_run_record(record: dict[str, Any]) -> RunRecord:
+    """A history record as a :class:`RunRecord` for
+    :func:`interchange.conformance.regression.compare_runs`: no trajectories, but their
+    summaries (:func:`trajectory_summary`) among the results, as ``trajectory/CHANNEL``."""
+    verdicts = []
+    for scenario, backend, reference, quantity, unit, error, budget, passed, entry, reason \
+            in record["verdicts"]:
+        margin = None if error is None or budget is None else budget - error
+        verdicts.append({"scenario": scenario, "backend": backend, "reference": reference,
+                         "quantity": quantity, "unit": unit, "error": error, "budget": budget,
+                         "margin": margin, "pass": passed, "budget_entry": entry,
+                         "reason": reason or ""})
+    values = {run: dict(v) for run, v in record["values"].items()}
+    for run, channels in record["trajectory_summary"].items():
+        values.setdefault(run, {}).update({f"trajectory/{name}": summary
+                                           for name, summary in channels.items()})
+    return RunRecord(f"{record['run_id']} ({record['revision'][:12]}, {record['time_utc']})",
+                     record["version"], record["revision"], record["complete"],
+                     record["reason"], record["inputs"], record["engines"], verdicts, values,
+                     record["finished"], record["skipped"], _full_settings(record))
+
+
+def _downsampled(channels: dict[str, np.ndarray]) -> dict[str, list[float]]:
+    n = len(channels["time_s"])
+    rows = np.unique(np.r_[np.arange(0, n, max(1, math.ceil(n / TRAJECTORY_POINTS))), n - 1]) \
+        if n else np.zeros(0, int)
+    # six significant digits: plotted, not compared (the archive keeps the full values)
+    return {name: [float(f"{x:.6g}") for x in channels[name][rows]]
+            for name in ("time_s",) + _PLOTTED}
+
+
+def latest_trajectories(run: RunRecord, run_id: str) -> dict[str, Any]:
+    """The plotted channels of every trajectory of ``run``, downsampled."""
+    return {"history_version": HISTORY_VERSION, "run_id": run_id,
+            "runs": {key: _downsampled(ch) for key, ch in sorted(run.trajectories.items())}}
+
+
+@dataclass
+class History:
+    """A store's records (oldest first) and the newest run's trajectories (None if absent)."""
+
+    store: Path
+    records: list[dict[str, Any]]
+    trajectories: dict[str, Any] | None
+
+
+#: The types of a verdict row's ten fields (None: a JSON null is allowed).
+_ROW_TYPES = ((str,), (str,), (str,), (str,), (str,), (int, float, type(None)),
+              (int, float, type(None)), (bool,), (str, type(None)), (str, type(None)))
+
+
+def _rows_valid(rows: Any) -> bool:
+    """The verdict rows' shape and types, checked in Python: the schema's per-row
+    ``prefixItems`` cost jsonschema ~50 ms for a full run's 745 rows, this ~0.3 ms."""
+    return isinstance(rows, list) and all(
+        isinstance(row, list) and len(row) == 10
+        and all(isinstance(x, t) and not (isinstance(x, bool) and bool not in t)
+                for x, t in zip(row, _ROW_TYPES, strict=True)) for row in rows)
+
+
+@functools.cache
+def _reading_validator():
+    """The record schema without the per-row checks (:func:`_rows_valid` does them); a record
+    that fails either is reported with the full schema's violations."""
+    schema = copy.deepcopy(schema_for(RECORD_VERSION))
+    schema["properties"]["verdicts"]["items"] = {"type": "array"}
+    return jsonschema.Draft202012Validator(schema)
+
+
+def _read_index(path: Path) -> list[dict[str, Any]]:
+    check_file_size(path, MAX_INDEX_BYTES, "history index")
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InterchangeError(f"{path}: cannot read the history index ({exc})") from None
+    if not lines:
+        raise InterchangeError(f"{path}: empty; a history index starts with its header line")
+    header = parse_json(lines[0], f"{path}:1")
+    if not isinstance(header, dict) or header.get("history_version") != HISTORY_VERSION:
+        raise InterchangeError(f"{path}:1: /history_version: expected {HISTORY_VERSION!r} "
+                               "(is this a history store?)")
+    records = []
+    validator = _reading_validator()
+    for number, line in enumerate(lines[1:], start=2):
+        record = parse_json(line, f"{path}:{number}")
+        if not validator.is_valid(record) or not _rows_valid(record["verdicts"]):
+            raise DocumentError(f"{path}:{number}", schema_violations(record, RECORD_VERSION))
+        records.append(record)
+    return records
+
+
+def read_history(store: str | Path) -> History:
+    """The history at ``store`` (a directory written by :func:`add_run`)."""
+    store = Path(store)
+    index = store / INDEX
+    if not index.is_file():
+        raise InterchangeError(f"{store}: not a history store (no {INDEX}; make one with "
+                               "interchange history add RUN.mcap --store DIR)")
+    latest = store / LATEST
+    trajectories = None
+    if latest.is_file():
+        check_file_size(latest, MAX_INDEX_BYTES, "trajectories")
+        trajectories = parse_json(latest.read_text(encoding="utf-8"), str(latest))
+    return History(store, _read_index(index), trajectories)
+
+
+def add_run(store: str | Path, archive: str | Path, timings_path: str | Path | None = None,
+            time_utc: str | None = None) -> dict[str, Any]:
+    """Add the run archived at ``archive`` (with its ``--timings`` file, when given) to the
+    store, creating it when missing; returns the new record."""
+    store = Path(store)
+    if store.exists() and not store.is_dir():
+        raise UsageError(f"{store}: --store names a file, not a directory")
+    run = read_run(archive)
+    digest = file_sha256(archive)
+    timings = read_timings(timings_path, archive) if timings_path else None
+    record = record_of(run, digest, parse_time_utc(time_utc), timings)
+    records = _read_index(store / INDEX) if (store / INDEX).is_file() else []
+    if any(r["run_id"] == record["run_id"] for r in records):
+        raise InterchangeError(f"{archive}: already in {store} at {record['time_utc']} "
+                               f"(run {record['run_id']})")
+    problems = schema_violations(record, RECORD_VERSION)
+    if problems:  # a bug, not the user's: the record is ours
+        raise DocumentError(f"{archive} (as a history record)", problems)
+    records.append(record)
+    records.sort(key=lambda r: (r["time_utc"], r["run_id"]))
+    store.mkdir(parents=True, exist_ok=True)
+    if records[-1]["run_id"] == record["run_id"]:  # the newest run: its trajectories are shown
+        atomic_write_bytes(store / LATEST, (_dumps(latest_trajectories(run, record["run_id"]))
+                                            + "\n").encode("utf-8"))
+    text = "\n".join([_dumps({"history_version": HISTORY_VERSION})]
+                     + [_dumps(r) for r in records]) + "\n"
+    atomic_write_bytes(store / INDEX, text.encode("utf-8"))
+    return record

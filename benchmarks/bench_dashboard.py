@@ -1,7 +1,7 @@
 """Benchmark: the regression tools as a user runs them, on histories of 50 to 500 runs.
 
 Makes real small runs (MuJoCo, the ``modes`` and ``driven_torque`` scenarios, each at its own
-revision), fills history stores of N runs with them (each added at its own time), then times in
+revision), fills history stores of N runs with their records (each at its own time), then times in
 fresh processes, median of ``--repeat``: ``interchange history add`` of one more run,
 ``interchange history list``, ``interchange dashboard --store``, and ``interchange compare`` of
 two runs; each as a ratio to ``interchange archive info`` of one run's archive, run first in the
@@ -16,6 +16,7 @@ Not a test: the tables in docs/dashboards.md come from this script.
 from __future__ import annotations
 
 import argparse
+import json
 import shutil
 import statistics
 import subprocess
@@ -45,10 +46,27 @@ def _stamp(n: int) -> str:
 
 
 def store_of(folder: Path, archives: list[tuple[Path, Path | None]], runs: int) -> Path:
+    """A store of ``runs`` records: each archive added once with ``history add``'s library
+    call, then its record repeated at new times and run ids (the records are real; adding 500
+    full archives one by one would take an hour of reading the same bytes)."""
+    seed = folder / f"seed-{runs}"
+    for n, (archive, timings) in enumerate(archives):
+        add_run(seed, archive, timings, _stamp(n))
+    lines = (seed / "index.jsonl").read_text(encoding="utf-8").splitlines()
+    header, records = lines[0], [json.loads(line) for line in lines[1:]]
     store = folder / f"store-{runs}"
+    (store / "trajectories").mkdir(parents=True)
+    out = [header]
     for n in range(runs):
-        archive, timings = archives[n % len(archives)]
-        add_run(store, archive, timings, _stamp(n))
+        record = dict(records[n % len(records)], run_id=f"{n:012x}", time_utc=_stamp(n))
+        out.append(json.dumps(record, separators=(",", ":"), sort_keys=True))
+    (store / "index.jsonl").write_text("\n".join(out) + "\n", encoding="utf-8")
+    (latest,) = (seed / "trajectories").iterdir()
+    trajectories = json.loads(latest.read_text(encoding="utf-8"))
+    trajectories["run_id"] = f"{runs - 1:012x}"
+    (store / "trajectories" / f"{runs - 1:012x}.json").write_text(json.dumps(trajectories),
+                                                                   encoding="utf-8")
+    shutil.rmtree(seed)
     return store
 
 
@@ -92,8 +110,9 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--small-runs", type=int, default=4,
                         help="distinct real runs to fill the stores with (default 4)")
-    parser.add_argument("--full-archive", metavar="RUN.mcap",
-                        help="an archive of conform --backends all, for full-size histories")
+    parser.add_argument("--full-archive", metavar="RUN.mcap", action="append",
+                        help="an archive of conform --backends all, for full-size histories "
+                             "(twice: two runs, compared with each other)")
     args = parser.parse_args()
     sizes = [int(x) for x in args.runs.split(",")]
     with tempfile.TemporaryDirectory() as tmp:
@@ -111,8 +130,8 @@ def main() -> None:
         if args.full_archive:
             full = folder / "full"
             full.mkdir()
-            measure(f"full runs ({args.full_archive})", full,
-                    [(Path(args.full_archive), None)], sizes, args.repeat)
+            measure(f"full runs ({', '.join(args.full_archive)})", full,
+                    [(Path(a), None) for a in args.full_archive], sizes, args.repeat)
 
 
 if __name__ == "__main__":

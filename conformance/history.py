@@ -7,14 +7,18 @@ A store is a directory holding
   time: the run's provenance, its verdict rows (the reason only for failures), its scalar
   results, a fingerprint of each trajectory (last sample and peak of each channel) and its wall
   times — a few kB per run, not the archive's megabytes;
-* ``latest-trajectories.json``: the newest run's trajectories (head speed, lead/lag, droop,
-  twist per scenario and engine), at most :data:`TRAJECTORY_POINTS` points each, for the
-  dashboard's plots.
+* ``trajectories/RUN.json``: the newest run's trajectories (head speed, lead/lag, droop, twist
+  per scenario and engine), at most :data:`TRAJECTORY_POINTS` points each, for the dashboard's
+  plots.
 
-Both files are replaced atomically, so an interrupted ``add`` leaves the store as it was. A
-record's run id is the first 12 hex digits of SHA-256(archive SHA-256 + time): the same
-archive added at two times is two runs (a rerun of one revision times the engines again), the
-same archive at the same time is refused as a duplicate.
+An ``add`` writes the new run's trajectories file first, then replaces the index atomically
+(the commit), then removes the older trajectories files: interrupted anywhere, the store reads
+as it was before or as it is after (a leftover file is removed by the next ``add``). A record
+may be *accepted* (``--accept``, as CI's rebaseline): the dashboard then takes it as the new
+baseline even though it moved from the old one. A record's run id is the first 12 hex digits
+of SHA-256(archive SHA-256 + time): the same archive added at two times is two runs (a rerun
+of one revision times the engines again), the same archive at the same time is refused as a
+duplicate.
 """
 
 from __future__ import annotations
@@ -48,7 +52,7 @@ __all__ = ["HISTORY_VERSION", "RECORD_VERSION", "TRAJECTORY_POINTS", "History", 
 HISTORY_VERSION = "interchange/history/v1"
 RECORD_VERSION = "interchange/history-record/v1"
 INDEX = "index.jsonl"
-LATEST = "latest-trajectories.json"
+TRAJECTORIES = "trajectories"
 #: The most points a stored trajectory channel keeps (every k-th sample, and the last).
 TRAJECTORY_POINTS = 600
 #: Largest index read (bytes): ~10 kB per run, so ~50 000 runs.
@@ -92,13 +96,13 @@ def _own_settings(run: RunRecord) -> dict[str, dict[str, Any]]:
     fixed step, typically): the rest is in ``engines``."""
     own = {}
     for key, settings in sorted(run.settings.items()):
-        declared = run.engines.get(key.split("/", 1)[1], {}).get("settings", {})
+        declared = run.engines.get(key.partition("/")[2], {}).get("settings", {})
         own[key] = {k: v for k, v in settings.items() if declared.get(k) != v}
     return own
 
 
 def _full_settings(record: dict[str, Any]) -> dict[str, dict[str, Any]]:
-    return {key: {**record["engines"].get(key.split("/", 1)[1], {}).get("settings", {}),
+    return {key: {**record["engines"].get(key.partition("/")[2], {}).get("settings", {}),
                   **own} for key, own in record["settings"].items()}
 
 
@@ -115,13 +119,15 @@ def trajectory_summary(channels: dict[str, np.ndarray]) -> dict[str, list[float]
         elif name == "time_s":
             summary[name] = [float(len(values)), float(values[-1])]
         else:
-            summary[name] = [float(x) for x in np.atleast_1d(values[-1])] \
-                + [float(np.max(np.abs(values)))]
+            last = np.atleast_1d(values[-1])
+            if name == "orientation_wxyz" and last[0] < 0.0:
+                last = -last   # q and −q are one rotation: w ≥ 0, so the summary is unique
+            summary[name] = [float(x) for x in last] + [float(np.max(np.abs(values)))]
     return summary
 
 
 def record_of(run: RunRecord, archive_sha256: str, time_utc: str,
-              timings: dict[str, Any] | None) -> dict[str, Any]:
+              timings: dict[str, Any] | None, accepted: bool = False) -> dict[str, Any]:
     """The history record of a run read from its archive (and its timings, when given)."""
     rows = [[v["scenario"], v["backend"], v["reference"], v["quantity"], v.get("unit", ""),
              _shown(v.get("error")), _shown(v.get("budget")), bool(v["pass"]),
@@ -130,6 +136,7 @@ def record_of(run: RunRecord, archive_sha256: str, time_utc: str,
     run_id = hashlib.sha256(f"{archive_sha256} {time_utc}".encode()).hexdigest()[:12]
     return {"record_version": RECORD_VERSION, "run_id": run_id, "time_utc": time_utc,
             "archive_sha256": archive_sha256, "archive_name": Path(run.source).name,
+            "accepted": accepted,
             "version": run.version, "revision": run.revision, "complete": run.complete,
             "reason": run.reason, "inputs": run.inputs, "engines": run.engines,
             "finished": run.finished, "skipped": run.skipped, "verdicts": rows,
@@ -186,27 +193,69 @@ class History:
     trajectories: dict[str, Any] | None
 
 
-#: The types of a verdict row's ten fields (None: a JSON null is allowed).
-_ROW_TYPES = ((str,), (str,), (str,), (str,), (str,), (int, float, type(None)),
-              (int, float, type(None)), (bool,), (str, type(None)), (str, type(None)))
+_NUMBER_OR_NULL = (int, float, type(None))
+_TEXT_OR_NULL = (str, type(None))
 
 
 def _rows_valid(rows: Any) -> bool:
     """The verdict rows' shape and types, checked in Python: the schema's per-row
-    ``prefixItems`` cost jsonschema ~50 ms for a full run's 745 rows, this ~0.3 ms."""
-    return isinstance(rows, list) and all(
-        isinstance(row, list) and len(row) == 10
-        and all(isinstance(x, t) and not (isinstance(x, bool) and bool not in t)
-                for x, t in zip(row, _ROW_TYPES, strict=True)) for row in rows)
+    ``prefixItems`` cost jsonschema ~50 ms for a full run's 745 rows, this ~0.5 ms."""
+    if type(rows) is not list:
+        return False
+    for row in rows:
+        if type(row) is not list or len(row) != 10:
+            return False
+        scenario, backend, reference, quantity, unit, error, budget, passed, entry, reason = row
+        if not (type(scenario) is type(backend) is type(reference) is type(quantity)
+                is type(unit) is str and type(passed) is bool
+                and type(error) in _NUMBER_OR_NULL and type(budget) in _NUMBER_OR_NULL
+                and type(entry) in _TEXT_OR_NULL and type(reason) in _TEXT_OR_NULL):
+            return False
+    return True
 
 
 @functools.cache
 def _reading_validator():
-    """The record schema without the per-row checks (:func:`_rows_valid` does them); a record
-    that fails either is reported with the full schema's violations."""
+    """The record schema without the per-row and per-summary checks (:func:`_rows_valid` and
+    :func:`_summaries_valid` do them); a record that fails any is reported with the full
+    schema's violations."""
     schema = copy.deepcopy(schema_for(RECORD_VERSION))
-    schema["properties"]["verdicts"]["items"] = {"type": "array"}
+    schema["properties"]["verdicts"] = {"type": "array"}
+    schema["properties"]["trajectory_summary"] = {"type": "object"}
     return jsonschema.Draft202012Validator(schema)
+
+
+def _summaries_valid(summaries: Any) -> bool:
+    """{"scenario/backend": {channel: [numbers]}}, checked in Python (as :func:`_rows_valid`)."""
+    return isinstance(summaries, dict) and all(
+        isinstance(key, str) and "/" in key and isinstance(channels, dict)
+        and all(isinstance(v, list) and all(isinstance(x, (int, float))
+                                            and not isinstance(x, bool) for x in v)
+                for v in channels.values())
+        for key, channels in summaries.items())
+
+
+def _finite_float(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise ValueError(f"number {text} overflows float64")
+    return value
+
+
+def _no_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not JSON")
+
+
+def _parse_line(line: str, where: str) -> Any:
+    """One index line: the strict reader's guarantees (finite numbers, no NaN, bounded
+    nesting) at ``json.loads``'s speed, since ``parse_json``'s tree walks cost ~20 ms per full
+    run's record and a store holds hundreds."""
+    try:
+        return json.loads(line, parse_float=_finite_float, parse_constant=_no_constant)
+    except RecursionError:
+        raise InterchangeError(f"{where}: nested too deeply") from None
+    except ValueError as exc:
+        raise InterchangeError(f"{where}: not a JSON record ({exc})") from None
 
 
 def _read_index(path: Path) -> list[dict[str, Any]]:
@@ -224,8 +273,9 @@ def _read_index(path: Path) -> list[dict[str, Any]]:
     records = []
     validator = _reading_validator()
     for number, line in enumerate(lines[1:], start=2):
-        record = parse_json(line, f"{path}:{number}")
-        if not validator.is_valid(record) or not _rows_valid(record["verdicts"]):
+        record = _parse_line(line, f"{path}:{number}")
+        if not validator.is_valid(record) or not _rows_valid(record["verdicts"]) \
+                or not _summaries_valid(record["trajectory_summary"]):
             raise DocumentError(f"{path}:{number}", schema_violations(record, RECORD_VERSION))
         records.append(record)
     return records
@@ -238,25 +288,49 @@ def read_history(store: str | Path) -> History:
     if not index.is_file():
         raise InterchangeError(f"{store}: not a history store (no {INDEX}; make one with "
                                "interchange history add RUN.mcap --store DIR)")
-    latest = store / LATEST
-    trajectories = None
-    if latest.is_file():
-        check_file_size(latest, MAX_INDEX_BYTES, "trajectories")
-        trajectories = parse_json(latest.read_text(encoding="utf-8"), str(latest))
-    return History(store, _read_index(index), trajectories)
+    records = _read_index(index)
+    latest = store / TRAJECTORIES / f"{records[-1]['run_id']}.json" if records else None
+    trajectories = _read_trajectories(latest) if latest and latest.is_file() else None
+    return History(store, records, trajectories)
+
+
+def _read_trajectories(path: Path) -> dict[str, Any]:
+    """A stored run's plotted trajectories, checked: {"runs": {"scenario/backend": {channel:
+    [numbers]}}} with the channels the dashboard draws, all of one length."""
+    check_file_size(path, MAX_INDEX_BYTES, "trajectories")
+    try:
+        data = parse_json(path.read_text(encoding="utf-8"), str(path))
+    except UnicodeDecodeError as exc:
+        raise InterchangeError(f"{path}: not UTF-8 text ({exc})") from None
+    runs = data.get("runs") if isinstance(data, dict) else None
+    problem = None if isinstance(runs, dict) else "/runs: expected an object"
+    for key, channels in (runs or {}).items():
+        if problem:
+            break
+        names = ("time_s",) + _PLOTTED
+        if "/" not in key or not isinstance(channels, dict) or set(channels) != set(names):
+            problem = f"/runs/{key}: expected scenario/backend with the channels {names}"
+        elif any(not isinstance(channels[n], list) or len(channels[n]) != len(channels["time_s"])
+                 or not all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                            for x in channels[n]) for n in names):
+            problem = f"/runs/{key}: every channel must be a list of numbers of one length"
+    if problem:
+        raise InterchangeError(f"{path}: {problem}")
+    return data
 
 
 def add_run(store: str | Path, archive: str | Path, timings_path: str | Path | None = None,
-            time_utc: str | None = None) -> dict[str, Any]:
+            time_utc: str | None = None, accepted: bool = False) -> dict[str, Any]:
     """Add the run archived at ``archive`` (with its ``--timings`` file, when given) to the
-    store, creating it when missing; returns the new record."""
+    store, creating it when missing; ``accepted``: the run is the new baseline whatever moved
+    (an intended change). Returns the new record."""
     store = Path(store)
     if store.exists() and not store.is_dir():
         raise UsageError(f"{store}: --store names a file, not a directory")
     run = read_run(archive)
     digest = file_sha256(archive)
     timings = read_timings(timings_path, archive) if timings_path else None
-    record = record_of(run, digest, parse_time_utc(time_utc), timings)
+    record = record_of(run, digest, parse_time_utc(time_utc), timings, accepted)
     records = _read_index(store / INDEX) if (store / INDEX).is_file() else []
     if any(r["run_id"] == record["run_id"] for r in records):
         raise InterchangeError(f"{archive}: already in {store} at {record['time_utc']} "
@@ -266,11 +340,16 @@ def add_run(store: str | Path, archive: str | Path, timings_path: str | Path | N
         raise DocumentError(f"{archive} (as a history record)", problems)
     records.append(record)
     records.sort(key=lambda r: (r["time_utc"], r["run_id"]))
-    store.mkdir(parents=True, exist_ok=True)
-    if records[-1]["run_id"] == record["run_id"]:  # the newest run: its trajectories are shown
-        atomic_write_bytes(store / LATEST, (_dumps(latest_trajectories(run, record["run_id"]))
-                                            + "\n").encode("utf-8"))
+    folder = store / TRAJECTORIES
+    folder.mkdir(parents=True, exist_ok=True)
+    newest = records[-1]["run_id"]
+    if newest == record["run_id"]:  # the newest run: its trajectories are the ones shown
+        atomic_write_bytes(folder / f"{newest}.json",
+                           (_dumps(latest_trajectories(run, newest)) + "\n").encode("utf-8"))
     text = "\n".join([_dumps({"history_version": HISTORY_VERSION})]
                      + [_dumps(r) for r in records]) + "\n"
-    atomic_write_bytes(store / INDEX, text.encode("utf-8"))
+    atomic_write_bytes(store / INDEX, text.encode("utf-8"))   # the commit
+    for old in folder.glob("*.json"):
+        if old.stem != newest:
+            old.unlink(missing_ok=True)
     return record

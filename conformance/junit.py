@@ -5,9 +5,13 @@ error, the budget and the budget's reason. Deterministic (no timestamps, times 0
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
 from xml.etree import ElementTree as ET
 
 from interchange.conformance.runner import Verdict
+
+if TYPE_CHECKING:
+    from interchange.conformance.regression import RunComparison
 
 __all__ = ["junit_xml", "regression_junit_xml"]
 
@@ -41,7 +45,7 @@ def junit_xml(verdicts: list[Verdict]) -> bytes:
         + b"\n"
 
 
-def regression_junit_xml(comparison) -> bytes:
+def regression_junit_xml(comparison: RunComparison) -> bytes:
     """JUnit XML of ``interchange compare``: a suite 'verdicts' with one case per comparison
     (failing when it regressed), a suite 'drift' with one case per engine quantity (failing
     when it moved beyond its regression budget) and a suite 'runs' whose one case fails when

@@ -17,8 +17,9 @@ from typing import Any
 import numpy as np
 
 from interchange.conformance.archive import read_archive
-from interchange.errors import InterchangeError
+from interchange.errors import DocumentError, InterchangeError
 from interchange.wire.jsonio import parse_json
+from interchange.wire.validation import schema_violations, validator_for
 
 __all__ = ["RunRecord", "read_run", "trajectory_channels", "CHANNEL_UNITS", "run_key"]
 
@@ -86,10 +87,16 @@ def trajectory_channels(doc: dict[str, Any]) -> dict[str, np.ndarray]:
             "twist_rad": np.radians(column(lambda s: s["shaft_deflection_mm"]["twist_deg"]))}
 
 
-def _message(data: bytes, where: str) -> Any:
-    value = parse_json(data.decode("utf-8"), where)
+def _message(data: bytes, where: str, kind: str | None = None) -> Any:
+    """A message's JSON object, checked against its schema ``kind`` when given."""
+    try:
+        value = parse_json(data.decode("utf-8"), where)
+    except UnicodeDecodeError as exc:
+        raise InterchangeError(f"{where}: a message that is not UTF-8 ({exc})") from None
     if not isinstance(value, dict):
         raise InterchangeError(f"{where}: expected a JSON object")
+    if kind is not None and not validator_for(kind).is_valid(value):
+        raise DocumentError(where, schema_violations(value, kind))
     return value
 
 
@@ -142,17 +149,19 @@ def read_run(path: str | Path, trajectories: bool = True) -> RunRecord:
         settings: dict[str, dict[str, Any]] = {}
         series: dict[str, dict[str, np.ndarray]] = {}
         summary = reader.get_summary()
-        topics = None  # every topic; without trajectories only the verdicts and results
-        if not trajectories and summary is not None:
+        topics = None  # the verdicts, results and (when asked) trajectories; never the poses
+        if summary is not None:
             topics = [c.topic for c in summary.channels.values()
-                      if c.topic == "/conformance/comparisons" or c.topic.endswith("/result")]
+                      if c.topic == "/conformance/comparisons" or c.topic.endswith("/result")
+                      or (trajectories and c.topic.endswith("/trajectory"))]
         for _schema, channel, message in reader.iter_messages(topics=topics):
             topic = channel.topic
             where = f"{path}:{topic}"
             if topic == "/conformance/comparisons":
-                verdicts.append(_message(message.data, where))
+                verdicts.append(_message(message.data, where,
+                                         "interchange/conformance-comparison/v1"))
             elif topic.endswith("/result"):
-                result = _message(message.data, where)
+                result = _message(message.data, where, "interchange/conformance-result/v1")
                 key = run_key(result["scenario"], result["backend"])
                 values[key], settings[key] = result["values"], result["settings"]
             elif topic.endswith("/trajectory") and trajectories:

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from interchange.conformance.budgets import Budget
 from interchange.conformance.record import CHANNEL_UNITS, RunRecord
 from interchange.errors import DocumentError, Violation
 from interchange.wire.jsonio import read_toml_file
@@ -43,19 +44,13 @@ REGRESSION_BUDGETS_VERSION = "interchange/conformance-regression-budgets/v1"
 
 @dataclass(frozen=True)
 class RegressionBudget:
-    """How far one quantity of one engine may move between runs, and why."""
+    """How far one quantity of one engine may move between runs (a relative or absolute
+    :class:`~interchange.conformance.budgets.Budget` with its measurement and reason)."""
 
     scenario: str
     quantity: str
     backend: str
-    kind: str
-    value: float
-    measured: float
-    reason: str
-    pointer: str
-
-    def limit(self, scale: float) -> float:
-        return self.value if self.kind == "abs" else self.value * scale
+    budget: Budget
 
 
 class RegressionBudgets:
@@ -112,7 +107,7 @@ def load_regression_budgets(path: str | Path | None = None) -> RegressionBudgets
             problems.append(Violation(at, f"duplicates /budget/{seen[key]} (same scenario, "
                                       "quantity and backend)", list(key)))
         seen[key] = i
-        entries.append(RegressionBudget(*key, kind, value, measured, item["reason"], at))
+        entries.append(RegressionBudget(*key, Budget(kind, value, measured, item["reason"], at)))
     if problems:
         raise DocumentError(str(path), problems)
     return RegressionBudgets(entries, str(path))
@@ -315,10 +310,11 @@ def _drift(scenario: str, backend: str, quantity: str, unit: str, new: Any, base
                       + (" (the sample grid changed)" if quantity.startswith("trajectory/")
                          else ""))
     move, scale = _move(new, base, quantity)
-    entry = budgets.find(scenario, quantity, backend)
-    if entry is None:
+    found = budgets.find(scenario, quantity, backend)
+    if found is None:
         return Drift(scenario, backend, quantity, unit, move, scale, None, False,
                      f"no regression budget in {budgets.source} for this quantity")
+    entry = found.budget
     limit = entry.limit(scale)
     passed = bool(move <= limit)
     why = entry.reason if passed else (f"moved {move:.3g} {unit} (of {scale:.3g}), more than "

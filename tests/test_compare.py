@@ -169,7 +169,6 @@ def test_an_incomplete_new_run_is_a_regression(runs, tmp_path):
 
 def test_a_quantity_no_longer_measured_is_a_regression():
     from interchange.conformance.record import RunRecord
-    from interchange.conformance.regression import RunComparison  # noqa: F401
 
     def record(value):
         return RunRecord("x", "0", "r", True, "", {}, {}, [], {"modes/e": {"f": value}},
@@ -191,12 +190,9 @@ def test_the_move_is_the_max_abs_difference_over_the_larger_magnitude():
     assert (d.move, d.scale, d.passed) == (0.5, 4.0, False)
     q = [[0.5, 0.5, 0.5, 0.5], [1.0, 0.0, 0.0, 0.0]]
     flipped = [[-x for x in row] for row in q]
-    base, new = record(q, "x"), record(flipped, "x")
-    base.trajectories = {"s/e": {"orientation_wxyz": q}}
-    new.trajectories = {"s/e": {"orientation_wxyz": flipped}}
-    from interchange.conformance import regression
-    moves = regression._move(flipped, q, "trajectory/orientation_wxyz")
-    assert moves == (0.0, 1.0)
+    d = compare_runs(record(q, "trajectory/orientation_wxyz"),
+                     record(flipped, "trajectory/orientation_wxyz")).drifts[0]
+    assert (d.move, d.scale, d.passed) == (0.0, 1.0, True)
 
 
 def _budgets(tmp_path, body: str):
@@ -215,6 +211,10 @@ def _budgets(tmp_path, body: str):
      "/budget/0/rel", "1"),
     ('[[budget]]\nscenario="*"\nquantity="*"\nmeasured=0\nreason="ten chars!!"\n',
      "/budget/0", "exactly one of rel and abs"),
+    ('[[budget]]\nscenario="*"\nquantity="*"\nrel=nan\nmeasured=0\nreason="ten chars!!"\n',
+     "/budget/0/rel", "finite"),   # nan compares false: it would pass and fail nothing
+    ('[[budget]]\nscenario="*"\nquantity="*"\nrel=1e-9\nmeasured=-inf\nreason="ten chars"\n',
+     "/budget/0/measured", "finite"),
     ('[[budget]]\nscenario="*"\nquantity="f"\nrel=1e-9\nmeasured=0\nreason="ten chars!!"\n'
      '[[budget]]\nscenario="*"\nquantity="f"\nrel=1e-8\nmeasured=0\nreason="ten chars!!"\n',
      "/budget/1", "duplicates /budget/0"),
@@ -239,19 +239,24 @@ def test_the_most_specific_regression_budget_applies(tmp_path):
             ("*", "*", "*", 1e-9), ("modes", "*", "*", 1e-8), ("modes", "*", "mujoco", 1e-7),
             ("modes", "torsion_1", "*", 1e-6)]))
     budgets = load_regression_budgets(path)
-    assert budgets.find("swing", "x", "drake").value == 1e-9
-    assert budgets.find("modes", "x", "drake").value == 1e-8
-    assert budgets.find("modes", "x", "mujoco").value == 1e-7
-    assert budgets.find("modes", "torsion_1", "drake").value == 1e-6
-    assert budgets.find("modes", "torsion_1", "mujoco").value == 1e-7   # backend beats quantity
+    def value(*key):
+        return budgets.find(*key).budget.value
+    assert value("swing", "x", "drake") == 1e-9
+    assert value("modes", "x", "drake") == 1e-8
+    assert value("modes", "x", "mujoco") == 1e-7
+    assert value("modes", "torsion_1", "drake") == 1e-6
+    assert value("modes", "torsion_1", "mujoco") == 1e-7   # a named backend beats a quantity
 
 
 def test_the_bundled_regression_budgets_load_and_every_entry_has_its_evidence():
     budgets = load_regression_budgets()
     assert budgets.entries
     for e in budgets.entries:
-        assert e.value > e.measured >= 0 and math.isfinite(e.value)
-        assert "measured" in e.reason
+        b = e.budget
+        assert b.value > b.measured >= 0 and math.isfinite(b.value)
+        assert "measured" in b.reason
+        # the file's rule: 10x the measurement, rounded up to one significant figure
+        assert 10 * b.measured <= b.value < 20 * b.measured, e
 
 
 @pytest.mark.parametrize("content, fragment", [
@@ -297,3 +302,17 @@ def test_same_inputs_same_comparison_bytes(runs, capsys):
         assert main(["compare", str(made["base"]), str(made["heavy"]), "--format", "json"]) == 1
         outs.append(capsys.readouterr().out)
     assert outs[0] == outs[1]
+
+
+def test_an_archived_message_that_breaks_its_schema_is_named(runs, tmp_path, capsys):
+    """A comparison message without its verdict fields (hand-made, or another tool's) is
+    refused with the topic and the JSON pointer, exit 2, no traceback."""
+    from interchange.conformance.archive import ArchiveWriter
+    path = tmp_path / "odd.mcap"
+    writer = ArchiveWriter(path, "a" * 40)
+    writer._message("/conformance/comparisons", "comparison", 0.0, {"scenario": "modes"})
+    writer.close(True)
+    assert main(["compare", str(runs[1]["base"]), str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}:/conformance/comparisons" in err and "/pass" in err
+    assert "Traceback" not in err

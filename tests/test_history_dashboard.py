@@ -74,20 +74,76 @@ def test_the_store_is_compact_and_reads_back_in_time_order(history, capsys):
     assert len(listed) == RUNS and listed[44]["failed"] == 1   # the planted GJ defect
 
 
+def _copy(store: Path, to: Path) -> Path:
+    import shutil
+    shutil.copytree(store, to)
+    return to
+
+
+def _records(store: Path) -> list[dict]:
+    return [json.loads(x) for x in (store / "index.jsonl").read_text().splitlines()[1:]]
+
+
 def test_a_run_added_out_of_order_is_sorted_in_and_the_latest_keeps_its_trajectories(
         history, tmp_path):
-    """Adding an older run does not replace the newest run's trajectories."""
+    """Adding an older run does not replace the newest run's trajectories; only the newest
+    run's trajectories file is kept."""
     _tmp, store, archives, _made = history
-    copy = tmp_path / "store"
-    copy.mkdir()
-    for name in ("index.jsonl", "latest-trajectories.json"):
-        (copy / name).write_bytes((store / name).read_bytes())
-    latest = json.loads((copy / "latest-trajectories.json").read_text())["run_id"]
+    copy = _copy(store, tmp_path / "store")
+    newest = _records(copy)[-1]["run_id"]
+    assert [p.stem for p in (copy / "trajectories").iterdir()] == [newest]
     assert main(["history", "add", str(archives[0]), "--store", str(copy), "--time",
                  "2026-10-01T00:00:00Z"]) == 0
-    records = [json.loads(x) for x in (copy / "index.jsonl").read_text().splitlines()[1:]]
+    records = _records(copy)
     assert records[0]["time_utc"] == "2026-10-01T00:00:00Z" and records[0]["timings"] is None
-    assert json.loads((copy / "latest-trajectories.json").read_text())["run_id"] == latest
+    assert [p.stem for p in (copy / "trajectories").iterdir()] == [newest]
+    assert main(["history", "add", str(archives[0]), "--store", str(copy), "--time",
+                 "2027-01-01T00:00:00Z"]) == 0
+    assert [p.stem for p in (copy / "trajectories").iterdir()] == [_records(copy)[-1]["run_id"]]
+
+
+def test_an_interrupted_add_leaves_the_store_as_it_was(history, tmp_path, monkeypatch):
+    """The index is the commit: a failure while writing it leaves the old index and the old
+    run's trajectories in place, and the store reads as before."""
+    _tmp, store, archives, _made = history
+    copy = _copy(store, tmp_path / "store")
+    before = (copy / "index.jsonl").read_bytes()
+    from interchange.conformance import history as module
+    real = module.atomic_write_bytes
+
+    def failing(path, data):
+        if Path(path).name == "index.jsonl":
+            raise OSError(28, "No space left on device", str(path))
+        return real(path, data)
+    monkeypatch.setattr(module, "atomic_write_bytes", failing)
+    assert main(["history", "add", str(archives[0]), "--store", str(copy), "--time",
+                 "2027-01-01T00:00:00Z"]) == 1
+    assert (copy / "index.jsonl").read_bytes() == before
+    monkeypatch.undo()
+    loaded = module.read_history(copy)
+    assert loaded.trajectories["run_id"] == loaded.records[-1]["run_id"]
+
+
+def test_an_accepted_change_becomes_the_baseline(history, tmp_path):
+    """Run 1 is clean; runs 2 and 3 carry a 1 % heavier head. Without --accept both are
+    flagged (each moved from the last good run, run 1); with run 2 accepted (CI's rebaseline)
+    only run 2 is, and run 3, which agrees with it, is not."""
+    tmp, _store, _archives, _made = history
+    from interchange.conformance.history import read_history
+    from interchange.dashboard.site import regressions_between_runs
+    heavy = small_run(tmp_path, "heavy", "h" * 40,
+                      variant_scenarios(tmp_path / "heavy", 1.01))[0]
+    flagged = {}
+    for accept in (False, True):
+        store = tmp_path / f"store-{accept}"
+        for n in range(1, 4):
+            archive = tmp / f"run{n:02d}.mcap" if n == 1 else heavy
+            options = ["--accept"] if accept and n == 2 else []
+            assert main(["history", "add", str(archive), "--store", str(store), "--time",
+                         _time(n), *options]) == 0
+        flagged[accept] = [n for n, *_ in regressions_between_runs(
+            read_history(store).records)]
+    assert flagged == {False: [2, 3], True: [2]}
 
 
 def test_the_same_archive_at_the_same_time_is_refused(history, capsys):
@@ -262,3 +318,19 @@ def test_the_dashboard_draws_in_a_headless_browser(history, site, tmp_path):
     assert _pixels_near(shot, "#1f77b4") > 200    # MuJoCo's lines drawn in its colour
     saved = Path(tmp / "dashboard.png")
     assert saved.stat().st_size > 50_000
+
+
+@pytest.mark.parametrize("content, fragment", [
+    (b"[1, 2]", "/runs: expected an object"),
+    (b'{"runs": {"modes": {}}}', "/runs/modes: expected scenario/backend"),
+    (b"\xff\xfe", "not UTF-8"),
+])
+def test_damaged_trajectories_are_refused_naming_the_file(history, tmp_path, capsys, content,
+                                                          fragment):
+    _tmp, store, _archives, _made = history
+    copy = _copy(store, tmp_path / "store")
+    (target,) = (copy / "trajectories").iterdir()
+    target.write_bytes(content)
+    assert main(["dashboard", "--store", str(copy), "-o", str(tmp_path / "site")]) == 1
+    err = capsys.readouterr().err
+    assert str(target) in err and fragment in err and "Traceback" not in err

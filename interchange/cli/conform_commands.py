@@ -106,7 +106,8 @@ def cmd_conform(args: argparse.Namespace) -> int:
     progress = _Progress(len(plan.scenarios) * len(plan.backends))
     try:
         result = run_planned(plan, archive_path=args.archive, junit_path=args.junit,
-                             timings_path=args.timings, on_start=progress.show)
+                             timings_path=args.timings, on_start=progress.show,
+                             revision=args.revision)
     finally:
         progress.clear()
     if not result.complete:

@@ -100,11 +100,12 @@ def cmd_compare(args: argparse.Namespace) -> int:
 def cmd_history_add(args: argparse.Namespace) -> int:
     from interchange.conformance.history import add_run
 
-    record = add_run(args.store, args.archive, args.timings, args.time)
+    record = add_run(args.store, args.archive, args.timings, args.time, args.accept)
     failed = sum(not row[7] for row in record["verdicts"])
     print(f"{args.store}: added run {record['run_id']} ({record['revision'][:12]} at "
           f"{record['time_utc']}): {len(record['verdicts'])} comparison(s), {failed} failed"
-          + ("" if record["timings"] is not None else "; no timings (--timings)"))
+          + ("" if record["timings"] is not None else "; no timings (--timings)")
+          + ("; accepted as the new baseline" if record["accepted"] else ""))
     return 0
 
 

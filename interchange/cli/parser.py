@@ -340,8 +340,9 @@ def _add_history_commands(sub) -> None:
                                    "every comparison's error and margin in both runs, then how "
                                    "far each engine's results and trajectories moved against "
                                    "the regression budgets (docs/dashboards.md). Exit 0 no "
-                                   "regression, 1 regression (or an unreadable archive or "
-                                   "budgets file), 2 usage.")
+                                   "regression, 1 regression, 2 when the inputs cannot be "
+                                   "compared (a missing, corrupt or non-conformance archive, "
+                                   "an invalid budgets file) or on a usage error.")
     p.add_argument("base", metavar="BASE.mcap", help="the reference run (e.g. the last good)")
     p.add_argument("new", metavar="NEW.mcap", help="the run to judge")
     p.add_argument("--budgets", metavar="FILE",
@@ -361,6 +362,9 @@ def _add_history_commands(sub) -> None:
                    help="the run's interchange conform --timings file (for the speed trends)")
     q.add_argument("--time", metavar="ISO8601",
                    help="when the run happened (default: now), e.g. 2026-12-18T14:00:00Z")
+    q.add_argument("--accept", action="store_true",
+                   help="accept the run as the new baseline whatever moved (after an intended "
+                        "change; CI's rebaseline): the dashboard compares later runs with it")
     q.set_defaults(handler=history_commands.cmd_history_add)
     q = actions.add_parser("list", help="list the runs of a history store")
     q.add_argument("--store", required=True, metavar="DIR")
@@ -580,6 +584,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="write each run's wall time, engine time and simulated span as JSON "
                         "(interchange/conform-timings/v1; kept out of the archive, whose bytes "
                         "depend only on the run), for interchange history add")
+    p.add_argument("--revision", metavar="REV",
+                   help="the revision the archive records (default: the git revision of the "
+                        "checkout interchange runs from, else 'unknown'); CI passes its "
+                        "commit, e.g. --revision \"$GITHUB_SHA\"")
     p.add_argument("--plant-defect", metavar="NAME@BACKEND", action="append",
                    help="plant a deliberately broken model or plant in one backend, to see "
                         "the harness fail (repeatable, one per backend); names below")

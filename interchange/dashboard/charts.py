@@ -95,15 +95,16 @@ def ratio_figure(scenario: str, records: list[dict[str, Any]], regressed: dict[i
 
 
 def speed_figure(records: list[dict[str, Any]]) -> Chart:
-    """Each engine's stepping wall time per simulated second, per dynamic scenario, across the
-    runs that carry timings (an asv-style benchmark trend)."""
+    """Each engine's wall time per simulated second (the whole run: building, settling,
+    stepping), per dynamic scenario, across the runs that carry timings (an asv-style
+    benchmark trend)."""
     go = require_plotly()
     series: dict[tuple[str, str], dict[int, float]] = {}
     for n, r in enumerate(records, start=1):
         for t in r["timings"] or []:
             if t["simulated_s"]:
                 series.setdefault((t["backend"], t["scenario"]), {})[n] = \
-                    _plotted(t["engine_time_s"] / t["simulated_s"])
+                    _plotted(t["wall_time_s"] / t["simulated_s"])
     figure = go.Figure()
     runs = list(range(1, len(records) + 1))
     hover = _hover(records)
@@ -115,7 +116,7 @@ def speed_figure(records: list[dict[str, Any]]) -> Chart:
             line={"color": _colour(backend, i), "width": 1}, marker={"size": 4},
             connectgaps=False))
     figure.update_xaxes(tickformat="d")
-    figure.update_layout(title="Engine stepping wall time per simulated second",
+    figure.update_layout(title="Wall time per simulated second",
                          xaxis_title="run (oldest first)",
                          yaxis_title="wall s / simulated s", yaxis_type="log",
                          template="plotly_white", height=420, legend={"font": {"size": 9}})

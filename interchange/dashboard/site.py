@@ -77,21 +77,24 @@ def regressions_between_runs(records: list[dict[str, Any]],
                              budgets: RegressionBudgets | None = None
                              ) -> list[tuple[int, dict[str, Any], dict[str, Any], Any]]:
     """(run number, record, baseline record, comparison) for every run that regressed against
-    its baseline: the last good run before it (complete, every comparison within budget, and
-    not itself regressed), as CI compares with the last good archive. A run that returns to
-    the good state after a bad one is therefore not flagged. Verdicts, scalar results and the
-    trajectories' summaries (the history keeps no samples)."""
+    its baseline: the last good run before it, as CI compares with the last good archive and
+    promotes a run. Good: complete, every comparison within budget, and not regressed against
+    its own baseline, or accepted (``history add --accept``, CI's rebaseline) whatever moved.
+    A run that returns to the good state after a bad one is therefore not flagged, and after
+    an accepted change the runs that agree with it are not flagged either. Verdicts, scalar
+    results and the trajectories' summaries (the history keeps no samples)."""
     budgets = budgets or load_regression_budgets()
     found = []
     baseline = None
     for n, record in enumerate(records):
+        regressed = False
         if baseline is not None:
             comparison = compare_runs(as_run_record(records[baseline]), as_run_record(record),
                                       budgets)
             if comparison.regressed:
                 found.append((n + 1, record, records[baseline], comparison))
-                continue
-        if _good(record):
+                regressed = True
+        if _good(record) and (not regressed or record.get("accepted")):
             baseline = n
     return found
 
@@ -159,9 +162,9 @@ def build_site(history: History, output: str | Path) -> Site:
     html_of = {id(c): c.html(include_plotlyjs=(i == 0)) for i, c in enumerate(shown)}
     parts += [html_of[id(c)] for c in charts]
     parts += ["<h2 id=\"speed-section\">Engine speed across runs</h2>",
-              "<p class=\"note\">Time inside the engine's stepping calls per simulated second, "
-              "from each run's <code>conform --timings</code> (runs without timings are "
-              "gaps).</p>", html_of[id(speed)] if speed.figure.data else
+              "<p class=\"note\">Each run's wall time (building the plant, settling, stepping) "
+              "per simulated second, from its <code>conform --timings</code> (runs without "
+              "timings are gaps).</p>", html_of[id(speed)] if speed.figure.data else
               "<p class=\"note\" id=\"speed\">No run of this history has timings "
               "(interchange history add --timings).</p>"]
     parts += ["<h2 id=\"trajectories\">Latest run's trajectories</h2>"]

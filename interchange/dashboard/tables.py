@@ -58,16 +58,18 @@ function filterVerdicts(){
 
 
 def verdict_table(record: dict[str, Any]) -> str:
-    """The latest run's verdicts: filters by scenario, engine and status; error/budget as a
-    bar (green within budget, red over)."""
+    """The latest run's verdicts: filters by scenario, engine and status; the margin (budget −
+    error) as a number and the share of the budget used as a bar (green within budget, a full
+    red bar over it, where the negative margin and the ratio say by how much)."""
     rows = []
     for scenario, backend, reference, quantity, unit, error, budget, passed, _entry, reason \
             in record["verdicts"]:
         ratio = None if error is None or not budget else error / budget
+        margin = None if error is None or budget is None else budget - error
         width = 0.0 if ratio is None else min(ratio, 1.0) * 100.0
-        bar = (f"<div class=\"bar\" title=\"error/budget {'-' if ratio is None else f'{ratio:.3f}'}"
-               f"\"><span class=\"{'ok' if passed else 'over'}\" style=\"width:{width:.1f}%\">"
-               "</span></div>")
+        bar = (f"<div class=\"bar\" title=\"budget used: "
+               f"{'-' if ratio is None else f'{ratio:.3f}'}\"><span class=\""
+               f"{'ok' if passed else 'over'}\" style=\"width:{width:.1f}%\"></span></div>")
         status = "pass" if passed else "fail"
         rows.append(
             f"<tr data-scenario=\"{html.escape(scenario)}\" data-engine=\"{html.escape(backend)}\""
@@ -75,6 +77,7 @@ def verdict_table(record: dict[str, Any]) -> str:
             f"<td>{html.escape(backend)}</td><td>{html.escape(reference)}</td>"
             f"<td>{html.escape(quantity)}</td><td class=\"num\">{_num(error)} "
             f"{html.escape(unit)}</td><td class=\"num\">{_num(budget)}</td>"
+            f"<td class=\"num\">{_num(margin)}</td>"
             f"<td class=\"num\">{'-' if ratio is None else f'{ratio:.3f}'}</td><td>{bar}</td>"
             f"<td class=\"{status}\" title=\"{html.escape(reason or '')}\">{status}</td></tr>")
     scenarios = sorted({v[0] for v in record["verdicts"]})
@@ -84,8 +87,8 @@ def verdict_table(record: dict[str, Any]) -> str:
                f"<span class=\"note\"><span id=\"verdict-count\">{len(rows)}</span> shown</span>"
                "</div>")
     head = "".join(f"<th>{h}</th>" for h in ("scenario", "engine", "reference", "quantity",
-                                             "error", "budget", "error/budget", "margin",
-                                             "verdict"))
+                                             "error", "budget", "margin", "error/budget",
+                                             "budget used", "verdict"))
     return (f"{filters}<div class=\"scroll\"><table id=\"verdicts\"><thead><tr>{head}</tr>"
             "</thead><tbody>" + "".join(rows) + f"</tbody></table></div>{_FILTER_SCRIPT}")
 

@@ -125,19 +125,34 @@ def parse_json(text: str, source: str = "<string>") -> Any:
 
 
 def read_toml_file(path: str | Path, what: str = "file") -> dict[str, Any]:
-    """Read a UTF-8 TOML file; errors name the file (and say what it was meant to be)."""
+    """Read a UTF-8 TOML file; errors name the file (and say what it was meant to be). TOML's
+    ``nan`` and ``inf`` are refused, with their JSON pointers, as JSON's are: a budget of nan
+    compares false with everything, so no check written as ``x > budget`` would ever fire."""
     import tomllib
 
     path = Path(path)
     check_file_size(path, MAX_DOCUMENT_BYTES, what)
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
     except OSError as exc:
         raise InterchangeError(f"{path}: cannot read {what}: {exc.strerror or exc}") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InterchangeError(f"{path}: malformed TOML: {exc}") from None
     except RecursionError:
         raise InterchangeError(f"{path}: malformed TOML: nested too deeply") from None
+    bad = list(iter_nonfinite(data))
+    if bad:
+        raise DocumentError(str(path), [Violation(p or "/", "must be a finite number (nan and "
+                                                  "inf are not values)", _at(data, p))
+                                        for p in bad])
+    return data
+
+
+def _at(data: Any, pointer: str) -> Any:
+    for token in pointer.split("/")[1:]:
+        token = token.replace("~1", "/").replace("~0", "~")
+        data = data[int(token)] if isinstance(data, list) else data[token]
+    return data
 
 
 def read_json_file(path: str | Path) -> Any:

@@ -25,6 +25,7 @@ from interchange.wire.jsonio import pointer_join
 from interchange.wire.models.player import JOINTS
 
 __all__ = ["QUATERNION_NORM_TOLERANCE", "schema_for", "schema_violations", "SCHEMA_FILES",
+           "validator_for",
            "fitting_document_rules", "delivery_trajectory_rules", "fitting_report_rules",
            "player_rules", "fitting_session_rules", "SYMMETRY_TOLERANCE"]
 
@@ -74,10 +75,15 @@ def schema_for(wire_version: str) -> dict[str, Any]:
 
 
 @functools.cache
-def _validator(wire_version: str) -> jsonschema.Draft202012Validator:
+def validator_for(wire_version: str) -> jsonschema.Draft202012Validator:
+    """The (checked, cached) validator of a schema, for a fast ``is_valid`` before
+    :func:`schema_violations` says what is wrong."""
     schema = schema_for(wire_version)
     jsonschema.Draft202012Validator.check_schema(schema)
     return jsonschema.Draft202012Validator(schema)
+
+
+_validator = validator_for
 
 
 def _pointer(path) -> str:

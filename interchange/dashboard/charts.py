@@ -79,8 +79,10 @@ def ratio_figure(scenario: str, records: list[dict[str, Any]], regressed: dict[i
             x=runs, y=ys, mode="lines+markers", name=f"{backend} vs {reference}: {quantity}",
             legendgroup=backend, customdata=_hover(records), hovertemplate=_HOVER,
             line={"color": _colour(backend, i), "width": 1}, marker={"size": 4}))
-    figure.add_hline(y=1.0, line={"color": "#c62828", "dash": "dash"},
-                     annotation_text="budget", annotation_position="top left")
+    figure.add_hline(y=1.0, line={"color": "#c62828", "dash": "dash"})
+    # on a log axis an annotation's y is log10 of the value: 0 is the budget line
+    figure.add_annotation(x=0, xref="paper", y=0.0, yref="y", text="budget", showarrow=False,
+                          xanchor="left", yanchor="bottom", font={"color": "#c62828"})
     for run, link in sorted(regressed.items()):
         figure.add_vline(x=run, line={"color": "#c62828", "width": 1, "dash": "dot"})
         figure.add_annotation(x=run, y=1.0, yref="paper", showarrow=False, yanchor="bottom",

@@ -6,14 +6,15 @@ A store is a directory holding
   ``interchange/history-record/v1`` record per run (compact JSON, one line each), ordered by
   time: the run's provenance, its verdict rows (the reason only for failures), its scalar
   results, a fingerprint of each trajectory (last sample and peak of each channel) and its wall
-  times — a few kB per run, not the archive's megabytes;
+  times: 3 kB for a small run, 104 kB for a full run of five engines, not the archive's 20 MB;
 * ``trajectories/RUN.json``: the newest run's trajectories (head speed, lead/lag, droop, twist
   per scenario and engine), at most :data:`TRAJECTORY_POINTS` points each, for the dashboard's
   plots.
 
 An ``add`` writes the new run's trajectories file first, then replaces the index atomically
 (the commit), then removes the older trajectories files: interrupted anywhere, the store reads
-as it was before or as it is after (a leftover file is removed by the next ``add``). A record
+as it was before or as it is after (a leftover trajectories file is removed by the next
+``add``; a killed write may leave a hidden ``.NAME.*.tmp`` file, which nothing reads). A record
 may be *accepted* (``--accept``, as CI's rebaseline): the dashboard then takes it as the new
 baseline even though it moved from the old one. A record's run id is the first 12 hex digits
 of SHA-256(archive SHA-256 + time): the same archive added at two times is two runs (a rerun
@@ -55,13 +56,15 @@ INDEX = "index.jsonl"
 TRAJECTORIES = "trajectories"
 #: The most points a stored trajectory channel keeps (every k-th sample, and the last).
 TRAJECTORY_POINTS = 600
-#: Largest index read (bytes): ~10 kB per run, so ~50 000 runs.
+#: Largest index read (bytes): ~5 000 full five-engine runs at 104 kB each.
 MAX_INDEX_BYTES = 512 * 1024 * 1024
 _PLOTTED = ("head_speed_m_s", "lead_lag_m", "droop_m", "twist_rad")
 
 
 def _dumps(value: Any) -> str:
-    return json.dumps(value, separators=(",", ":"), sort_keys=True, ensure_ascii=False,
+    """One record's line: ASCII, so that no character inside a string (U+2028, U+0085, …) can
+    be taken for a line break when the index is read back."""
+    return json.dumps(value, separators=(",", ":"), sort_keys=True, ensure_ascii=True,
                       allow_nan=False)
 
 
@@ -78,7 +81,13 @@ def parse_time_utc(text: str | None) -> str:
                          ) from None
     if moment.tzinfo is None:
         raise UsageError(f"--time {text!r}: give the time zone (Z for UTC)")
-    return moment.astimezone(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+    try:
+        moment = moment.astimezone(UTC)
+    except (OverflowError, ValueError):
+        moment = None
+    if moment is None or not 1000 <= moment.year <= 9999:
+        raise UsageError(f"--time {text!r}: the year must be between 1000 and 9999 in UTC")
+    return moment.strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
 def _shown(value: Any) -> Any:
@@ -191,6 +200,8 @@ class History:
     store: Path
     records: list[dict[str, Any]]
     trajectories: dict[str, Any] | None
+    #: the files and directories it was read from (a site must not be written over them)
+    inputs: tuple[Path, ...] = ()
 
 
 _NUMBER_OR_NULL = (int, float, type(None))
@@ -261,7 +272,7 @@ def _parse_line(line: str, where: str) -> Any:
 def _read_index(path: Path) -> list[dict[str, Any]]:
     check_file_size(path, MAX_INDEX_BYTES, "history index")
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        lines = path.read_text(encoding="utf-8").rstrip("\n").split("\n")
     except (OSError, UnicodeDecodeError) as exc:
         raise InterchangeError(f"{path}: cannot read the history index ({exc})") from None
     if not lines:
@@ -291,7 +302,7 @@ def read_history(store: str | Path) -> History:
     records = _read_index(index)
     latest = store / TRAJECTORIES / f"{records[-1]['run_id']}.json" if records else None
     trajectories = _read_trajectories(latest) if latest and latest.is_file() else None
-    return History(store, records, trajectories)
+    return History(store, records, trajectories, (store,))
 
 
 def _read_trajectories(path: Path) -> dict[str, Any]:
@@ -322,8 +333,9 @@ def _read_trajectories(path: Path) -> dict[str, Any]:
 def add_run(store: str | Path, archive: str | Path, timings_path: str | Path | None = None,
             time_utc: str | None = None, accepted: bool = False) -> dict[str, Any]:
     """Add the run archived at ``archive`` (with its ``--timings`` file, when given) to the
-    store, creating it when missing; ``accepted``: the run is the new baseline whatever moved
-    (an intended change). Returns the new record."""
+    store, creating it when missing; ``accepted``: the run, if complete with every verdict
+    passing, is the dashboard's new baseline whatever moved (an intended change). Returns the
+    new record."""
     store = Path(store)
     if store.exists() and not store.is_dir():
         raise UsageError(f"{store}: --store names a file, not a directory")

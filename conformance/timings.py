@@ -10,8 +10,8 @@ history never pairs timings with the wrong run). Per run (scenario × backend):
 * ``simulated_s``: the simulated span of a run with a trajectory (ring-downs, the driven rig,
   the swing to impact); null for static and modal runs, which have no time axis.
 
-``engine_time_s / simulated_s`` is the engine's wall time per simulated second, the speed trend
-the dashboard draws.
+``wall_time_s / simulated_s`` is the wall time per simulated second, the speed trend the
+dashboard draws; ``engine_time_s`` isolates the engine's own calls.
 """
 
 from __future__ import annotations

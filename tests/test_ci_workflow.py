@@ -267,7 +267,9 @@ def test_the_steps_run_the_commands_with_the_options_named():
     i_conform, conform, argv = _step(wf, "conform")
     assert _options(argv) == {"--backends": "all", "--require-backends": "all",
                               "--archive": "run.mcap", "--junit": "conform-junit.xml",
-                              "--timings": "timings.json", "--revision": "${GITHUB_SHA}"}
+                              "--timings": "timings.json", "--revision": "${REVISION}"}
+    assert conform["env"]["REVISION"] == \
+        "${{ github.event.pull_request.head.sha || github.sha }}"   # the head, not the merge
     # its exit code is recorded, not raised: the history and the dashboard still get made
     assert "|| status=$?" in conform["run"] and '>> "$GITHUB_OUTPUT"' in conform["run"]
     assert "continue-on-error" not in conform

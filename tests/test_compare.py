@@ -208,7 +208,7 @@ def _budgets(tmp_path, body: str):
     ('[[budget]]\nscenario="*"\nquantity="*"\nabs=1e-9\nmeasured=0\nreason="ten chars!!"\n',
      "/budget/0/abs", "needs one quantity"),
     ('[[budget]]\nscenario="*"\nquantity="*"\nrel=1.0\nmeasured=0\nreason="ten chars!!"\n',
-     "/budget/0/rel", "1"),
+     "/budget/0/rel", "must be < 1"),
     ('[[budget]]\nscenario="*"\nquantity="*"\nmeasured=0\nreason="ten chars!!"\n',
      "/budget/0", "exactly one of rel and abs"),
     ('[[budget]]\nscenario="*"\nquantity="*"\nrel=nan\nmeasured=0\nreason="ten chars!!"\n',

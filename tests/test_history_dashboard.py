@@ -194,6 +194,16 @@ def test_usage_errors(history, tmp_path, capsys):
                  "--time", "yesterday"]) == 2
     assert main(["history", "add", str(archives[0]), "--store", str(tmp_path / "s"),
                  "--time", "2026-12-01T10:00:00"]) == 2   # no time zone
+    for moment in ("0001-01-01T00:00:00+01:00", "0999-06-01T00:00:00Z"):   # out of range
+        assert main(["history", "add", str(archives[0]), "--store", str(tmp_path / "s"),
+                     "--time", moment]) == 2
+        assert "year must be between 1000 and 9999" in capsys.readouterr().err
+    site_with_store = tmp_path / "site-with-store"
+    _copy(store, site_with_store / "history")
+    assert main(["dashboard", "--store", str(site_with_store / "history"), "-o",
+                 str(site_with_store)]) == 2
+    assert "an input of this dashboard, is inside it" in capsys.readouterr().err
+    assert (site_with_store / "history" / "index.jsonl").is_file()
     keep = tmp_path / "mine"
     keep.mkdir()
     (keep / "notes.txt").write_text("precious", encoding="utf-8")
@@ -203,6 +213,36 @@ def test_usage_errors(history, tmp_path, capsys):
     assert main(["dashboard", "--store", str(tmp_path / "none"), "-o",
                  str(tmp_path / "y")]) == 1
     assert "not a history store" in capsys.readouterr().err
+
+
+def test_other_regression_budgets_judge_the_dashboard(history, tmp_path):
+    """With every quantity allowed to move by half its magnitude, only the verdict that failed
+    (run 45) is a regression: the drift of runs 20 and 35 is within those budgets."""
+    _tmp, store, _archives, _made = history
+    lenient = tmp_path / "lenient.toml"
+    lenient.write_text('regression_budgets_version = "interchange/conformance-regression-'
+                       'budgets/v1"\n[[budget]]\nscenario = "*"\nquantity = "*"\nrel = 0.5\n'
+                       'measured = 0.0\nreason = "a test: anything moves"\n', encoding="utf-8")
+    out = tmp_path / "site"
+    assert main(["dashboard", "--store", str(store), "--budgets", str(lenient), "-o",
+                 str(out)]) == 0
+    assert [p.stem for p in (out / "comparisons").iterdir()] == \
+        [_records(store)[44]["run_id"]]
+
+
+def test_a_revision_with_a_unicode_line_separator_keeps_the_store_readable(tmp_path, capsys):
+    """U+2028 and U+0085 are line breaks to str.splitlines: the index is written in ASCII and
+    split on newlines only, so such a string in a record cannot split it."""
+    require_module("mujoco")
+    archive, timings = small_run(tmp_path, "odd", "rev\u2028with\x85breaks", ["modes"])
+    store = tmp_path / "store"
+    for n in (1, 2):
+        assert main(["history", "add", str(archive), "--store", str(store), "--time",
+                     _time(n)]) == 0
+    capsys.readouterr()
+    assert main(["history", "list", "--store", str(store), "--format", "json"]) == 0
+    runs = json.loads(capsys.readouterr().out)["runs"]
+    assert [r["revision"] for r in runs] == ["rev\u2028with\x85breaks"] * 2
 
 
 def test_exactly_the_planted_regressions_are_marked_and_linked(history, site):

@@ -89,10 +89,13 @@ jobs:
       # job. The wall times go to timings.json, not into the (byte-deterministic) archive.
       - name: Run conformance (interchange conform)
         id: conform
+        env:
+          # the commit under test: a pull request's head, not the merge commit GitHub builds
+          REVISION: ${{ github.event.pull_request.head.sha || github.sha }}
         run: |
           status=0
           interchange conform --backends all --require-backends all --archive run.mcap \
-            --junit conform-junit.xml --timings timings.json --revision "${GITHUB_SHA}" \
+            --junit conform-junit.xml --timings timings.json --revision "${REVISION}" \
             || status=$?
           echo "exit=${status}" >> "$GITHUB_OUTPUT"
           echo "interchange conform exited ${status}"

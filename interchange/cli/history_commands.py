@@ -105,7 +105,8 @@ def cmd_history_add(args: argparse.Namespace) -> int:
     print(f"{args.store}: added run {record['run_id']} ({record['revision'][:12]} at "
           f"{record['time_utc']}): {len(record['verdicts'])} comparison(s), {failed} failed"
           + ("" if record["timings"] is not None else "; no timings (--timings)")
-          + ("; accepted as the new baseline" if record["accepted"] else ""))
+          + ("; accepted: the dashboard's new baseline if every verdict passed"
+             if record["accepted"] else ""))
     return 0
 
 
@@ -135,9 +136,11 @@ def cmd_dashboard(args: argparse.Namespace) -> int:
     if bool(args.store) == bool(args.archives):
         raise UsageError("give --store DIR or one or more RUN.mcap archives (not both)")
     from interchange.conformance.history import read_history
+    from interchange.conformance.regression import load_regression_budgets
 
+    budgets = load_regression_budgets(args.budgets)
     history = read_history(args.store) if args.store else history_from_archives(args.archives)
-    site = build_site(history, args.output)
+    site = build_site(history, args.output, budgets)
     print(f"{site.index}: {site.runs} run(s), {site.charts} chart(s), "
           f"{site.regressed_runs} run(s) with a regression; {site.bytes / 2**20:.1f} MiB")
     return 0

@@ -364,7 +364,8 @@ def _add_history_commands(sub) -> None:
                    help="when the run happened (default: now), e.g. 2026-12-18T14:00:00Z")
     q.add_argument("--accept", action="store_true",
                    help="accept the run as the new baseline whatever moved (after an intended "
-                        "change; CI's rebaseline): the dashboard compares later runs with it")
+                        "change; CI's rebaseline): if it is complete and every verdict passed, "
+                        "the dashboard compares later runs with it")
     q.set_defaults(handler=history_commands.cmd_history_add)
     q = actions.add_parser("list", help="list the runs of a history store")
     q.add_argument("--store", required=True, metavar="DIR")
@@ -381,6 +382,9 @@ def _add_history_commands(sub) -> None:
     p.add_argument("archives", nargs="*", metavar="RUN.mcap",
                    help="archives, oldest first (instead of --store)")
     p.add_argument("--store", metavar="DIR", help="a history store (interchange history add)")
+    p.add_argument("--budgets", metavar="FILE",
+                   help="regression budgets TOML the runs are judged with (default: the "
+                        "bundled one; as interchange compare --budgets)")
     p.add_argument("-o", "--output", required=True, metavar="SITE",
                    help="the site directory (created; index.html inside)")
     p.set_defaults(handler=history_commands.cmd_dashboard)

@@ -5,8 +5,8 @@ fetched when it is viewed, from a web server or from disk) and ``comparisons/RUN
 page per run that regressed against the run before it. ``index.html`` holds, in order: the
 latest run's verdicts (filterable; error/budget as bars), the runs that regressed (linked to
 their comparison pages), every comparison's error/budget ratio across runs (one chart per
-scenario, the regressed runs marked and linked), each engine's stepping wall time per
-simulated second across runs, and the latest run's trajectories (head speed, lead/lag, droop,
+scenario, the regressed runs marked and linked), each engine's wall time per simulated second
+across runs, and the latest run's trajectories (head speed, lead/lag, droop,
 twist, every engine overlaid). The same history gives the same bytes.
 """
 
@@ -66,7 +66,8 @@ def history_from_archives(paths: list[str]) -> History:
         last = read_run(path)
         records.append(record_of(last, file_sha256(path), f"archive {n}", None))
     trajectories = latest_trajectories(last, records[-1]["run_id"]) if last else None
-    return History(Path("."), records, trajectories)
+    return History(Path(paths[0]).parent, records, trajectories,
+                   tuple(Path(p) for p in paths))
 
 
 def _good(record: dict[str, Any]) -> bool:
@@ -77,12 +78,13 @@ def regressions_between_runs(records: list[dict[str, Any]],
                              budgets: RegressionBudgets | None = None
                              ) -> list[tuple[int, dict[str, Any], dict[str, Any], Any]]:
     """(run number, record, baseline record, comparison) for every run that regressed against
-    its baseline: the last good run before it, as CI compares with the last good archive and
-    promotes a run. Good: complete, every comparison within budget, and not regressed against
-    its own baseline, or accepted (``history add --accept``, CI's rebaseline) whatever moved.
-    A run that returns to the good state after a bad one is therefore not flagged, and after
-    an accepted change the runs that agree with it are not flagged either. Verdicts, scalar
-    results and the trajectories' summaries (the history keeps no samples)."""
+    its baseline: the last good run before it, by the rule CI promotes a run with, judged here
+    on the history's summaries rather than every sample, and within one history (a pull
+    request's store holds its own runs). Good: complete, every comparison within budget, and
+    not regressed against its own baseline unless accepted (``history add --accept``, CI's
+    rebaseline). A run that returns to the good state after a bad one is therefore not
+    flagged, and after an accepted change the runs that agree with it are not flagged either.
+    Verdicts, scalar results and the trajectories' summaries (the history keeps no samples)."""
     budgets = budgets or load_regression_budgets()
     found = []
     baseline = None
@@ -119,9 +121,12 @@ def _is_site(directory: Path) -> bool:
         return False
 
 
-def build_site(history: History, output: str | Path) -> Site:
-    """Write the site of ``history`` into the directory ``output`` (replaced atomically: the
-    site is built beside it and moved into place)."""
+def build_site(history: History, output: str | Path,
+               budgets: RegressionBudgets | None = None) -> Site:
+    """Write the site of ``history`` into the directory ``output``: built beside it and moved
+    into place (the old site is renamed away first, so a reader sees the old site, none for an
+    instant, or the new one, never half of one). ``budgets``: the regression budgets the runs
+    are judged with (default: the bundled ones)."""
     require_plotly()
     records = history.records
     if not records:
@@ -131,10 +136,15 @@ def build_site(history: History, output: str | Path) -> Site:
         raise UsageError(f"{output}: -o names a file; the dashboard is a directory")
     if not output.resolve().parent.is_dir():
         raise UsageError(f"{output}: directory {output.parent} does not exist")
+    for source in history.inputs:
+        where = source.resolve()
+        if output.resolve() == where or output.resolve() in where.parents:
+            raise UsageError(f"{output}: {source}, an input of this dashboard, is inside it; a "
+                             "rebuilt site replaces the whole directory")
     if output.is_dir() and any(output.iterdir()) and not _is_site(output):
         raise UsageError(f"{output}: a directory that is not a dashboard site (no index.html "
                          "written by interchange dashboard); give a new or empty directory")
-    regressed = regressions_between_runs(records)
+    regressed = regressions_between_runs(records, budgets)
     links = {n: f"comparisons/{r['run_id']}.html" for n, r, _p, _c in regressed}
     latest = records[-1]
     scenarios = list(dict.fromkeys(v[0] for r in records for v in r["verdicts"]))

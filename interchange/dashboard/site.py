@@ -88,11 +88,11 @@ def regressions_between_runs(records: list[dict[str, Any]],
     budgets = budgets or load_regression_budgets()
     found = []
     baseline = None
+    runs = [as_run_record(r) for r in records]   # each converted once, not once per use
     for n, record in enumerate(records):
         regressed = False
         if baseline is not None:
-            comparison = compare_runs(as_run_record(records[baseline]), as_run_record(record),
-                                      budgets)
+            comparison = compare_runs(runs[baseline], runs[n], budgets)
             if comparison.regressed:
                 found.append((n + 1, record, records[baseline], comparison))
                 regressed = True

@@ -83,9 +83,6 @@ def validator_for(wire_version: str) -> jsonschema.Draft202012Validator:
     return jsonschema.Draft202012Validator(schema)
 
 
-_validator = validator_for
-
-
 def _pointer(path) -> str:
     pointer = ""
     for token in path:
@@ -135,7 +132,7 @@ def _violations_of(error: jsonschema.ValidationError) -> list[Violation]:
 def schema_violations(document: Any, wire_version: str) -> list[Violation]:
     """Every schema violation of ``document``, sorted by pointer for stable output."""
     found: list[Violation] = []
-    for error in _validator(wire_version).iter_errors(document):
+    for error in validator_for(wire_version).iter_errors(document):
         found.extend(_violations_of(error))
     unique = {(v.pointer, v.constraint): v for v in found}
     return sorted(unique.values(), key=lambda v: (v.pointer, v.constraint))

@@ -497,36 +497,49 @@ def run_suite(scenarios: list[Scenario], backends: list[str], budgets: Budgets, 
               segment_poses: bool = False, defects: dict[str, Defect] | None = None,
               on_start: Callable[[Scenario, str], None] | None = None,
               on_output: Callable[[Scenario, RunOutput], None] | None = None,
-              on_verdicts: Callable[[list[Verdict]], None] | None = None) -> SuiteRun:
+              on_verdicts: Callable[[list[Verdict]], None] | None = None,
+              jobs: int = 1) -> SuiteRun:
     """Every scenario on every backend, judged. ``defects`` plants a defect in the backends it
     names. A run that raises becomes a failed ``(run)`` verdict with the message; only
-    ``KeyboardInterrupt`` (and other non-``Exception`` signals) propagate."""
+    ``KeyboardInterrupt`` (and other non-``Exception`` signals) propagate. ``jobs`` > 1 runs
+    them in that many worker processes (:mod:`interchange.conformance.parallel`); the results,
+    the callbacks and their order are the same as with one job. ``on_start`` is called as each
+    run's result is awaited, in plan order."""
+    from interchange.conformance.parallel import RunPool, one_blas_thread
+
     suite = SuiteRun()
     defects = defects or {}
-    for scenario in scenarios:
-        outputs, ran = [], 0
-        for name in backends:
-            if on_start is not None:
-                on_start(scenario, name)
-            if scenario.procedure not in get_backend(name).capabilities:
-                suite.skipped.append(f"{scenario.name} skipped on {name}: the backend does not "
-                                     f"declare the {scenario.procedure!r} capability")
-                continue
-            ran += 1
-            out = run_safely(scenario, name, segment_poses, defects.get(name))
-            if isinstance(out, Verdict):
-                suite.verdicts.append(out)
-                continue
-            outputs.append(out)
-            suite.outputs.append(out)
-            if on_output is not None:
-                on_output(scenario, out)
-        if not ran:  # nothing passes by omission
-            suite.verdicts.append(Verdict.failed_run(
-                scenario.name, "-", f"no backend of this run declares the "
-                                    f"{scenario.procedure!r} capability"))
-        found = compare(scenario, outputs, budgets)
-        suite.verdicts.extend(found)
-        if on_verdicts is not None:
-            on_verdicts(found)
+    ran: dict[int, int] = {}
+    with one_blas_thread(), RunPool(jobs, segment_poses) as pool:
+        for index, scenario in enumerate(scenarios):
+            ran[index] = 0
+            for name in backends:
+                if scenario.procedure in get_backend(name).capabilities:
+                    ran[index] += 1
+                    pool.submit(index, scenario, name, defects.get(name))
+        for index, scenario in enumerate(scenarios):
+            outputs = []
+            for name in backends:
+                if on_start is not None:
+                    on_start(scenario, name)
+                if scenario.procedure not in get_backend(name).capabilities:
+                    suite.skipped.append(f"{scenario.name} skipped on {name}: the backend does "
+                                         f"not declare the {scenario.procedure!r} capability")
+                    continue
+                out = pool.result(index, name)
+                if isinstance(out, Verdict):
+                    suite.verdicts.append(out)
+                    continue
+                outputs.append(out)
+                suite.outputs.append(out)
+                if on_output is not None:
+                    on_output(scenario, out)
+            if not ran[index]:  # nothing passes by omission
+                suite.verdicts.append(Verdict.failed_run(
+                    scenario.name, "-", f"no backend of this run declares the "
+                                        f"{scenario.procedure!r} capability"))
+            found = compare(scenario, outputs, budgets)
+            suite.verdicts.extend(found)
+            if on_verdicts is not None:
+                on_verdicts(found)
     return suite

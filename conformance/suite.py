@@ -159,10 +159,11 @@ def plan_suite(backends: list[str] | None = None, *, require: list[str] | str | 
 def run_planned(plan: SuitePlan, *, archive_path: str | Path | None = None,
                 junit_path: str | Path | None = None, timings_path: str | Path | None = None,
                 on_start: Callable[[Scenario, str], None] | None = None,
-                revision: str | None = None) -> SuiteResult:
+                revision: str | None = None, jobs: int = 1) -> SuiteResult:
     """Run ``plan``; write the MCAP archive, the JUnit XML and the timings file
     (:mod:`interchange.conformance.timings`) when their paths are given. ``revision``: the git
-    revision the archive records (default: the checkout's)."""
+    revision the archive records (default: the checkout's). ``jobs``: worker processes
+    (:mod:`interchange.conformance.parallel`; the same results and archive bytes as one)."""
     from interchange.conformance.archive import ArchiveWriter
     from interchange.conformance.junit import junit_xml
     from interchange.conformance.timings import timings_bytes
@@ -182,7 +183,8 @@ def run_planned(plan: SuitePlan, *, archive_path: str | Path | None = None,
                           on_start=on_start,
                           on_output=(lambda sc, out: archive.add_output(sc, out, plan.backends))
                           if archive is not None else None,
-                          on_verdicts=archive.add_verdicts if archive is not None else None)
+                          on_verdicts=archive.add_verdicts if archive is not None else None,
+                          jobs=jobs)
         complete = True
     except KeyboardInterrupt:
         reason = "interrupted (Ctrl-C)"

@@ -175,8 +175,9 @@ def test_any_exception_in_a_run_is_a_failed_verdict(monkeypatch, capsys):
         raise ValueError("an engine's own exception type")
 
     monkeypatch.setattr(runner, "static_response", broken)
-    assert main(["conform", "--backends", "mujoco", "--scenarios", "static_tip_load,modes",
-                 "--format", "json"]) == 1
+    # --jobs 1: the monkeypatch reaches this process only, not a worker
+    assert main(["conform", "--jobs", "1", "--backends", "mujoco", "--scenarios",
+                 "static_tip_load,modes", "--format", "json"]) == 1
     captured = capsys.readouterr()
     assert "Traceback" not in captured.err
     out = json.loads(captured.out)
@@ -197,8 +198,8 @@ def test_a_quantity_that_cannot_be_measured_fails_alone(monkeypatch, capsys):
         raise AnalysisError("fewer than two upward zero crossings (test)")
 
     monkeypatch.setattr(runner, "zero_crossing_frequency_hz", flat)
-    assert main(["conform", "--backends", "mujoco", "--scenarios", "torsion_ring",
-                 "--format", "json"]) == 1
+    assert main(["conform", "--jobs", "1", "--backends", "mujoco", "--scenarios",
+                 "torsion_ring", "--format", "json"]) == 1
     out = json.loads(capsys.readouterr().out)
     failed = {v["quantity"]: v for v in out["verdicts"] if not v["pass"]}
     assert set(failed) == {"ring_torsion", "ring_torsion_damping"}
@@ -237,8 +238,8 @@ def test_an_interrupted_run_leaves_a_readable_archive(tmp_path, monkeypatch, cap
 
     monkeypatch.setattr(runner, "run_one", flaky)
     archive = tmp_path / "cut.mcap"
-    assert main(["conform", "--backends", "mujoco", "--scenarios", "modes,static_tip_load",
-                 "--archive", str(archive)]) == 130
+    assert main(["conform", "--jobs", "1", "--backends", "mujoco", "--scenarios",
+                 "modes,static_tip_load", "--archive", str(archive)]) == 130
     err = capsys.readouterr().err
     assert "interrupted" in err and "readable archive of what finished: modes/mujoco" in err
     assert main(["archive", "info", str(archive), "--format", "json"]) == 0

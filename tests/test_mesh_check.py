@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from interchange.head.mesh_check import MeshError, check_mesh, merge_identical_vertices
 from tests.meshes import box
@@ -89,3 +91,47 @@ def test_inward_normals_refused_unless_flipped():
     assert checked.flipped
     assert "reversed all 12" in checked.warnings[0]
     np.testing.assert_array_equal(checked.faces, f[:, ::-1])
+
+
+def test_an_edge_in_four_faces_is_not_watertight():
+    # Two closed tetrahedra glued along one edge: every edge is traversed once each way, but
+    # the shared one (0, 1) is in four faces: a paired count must not be mistaken for two.
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [0, -1, 0], [0, 0, -1]], float)
+    tet_a = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]
+    tet_b = [[0, 1, 4], [0, 5, 1], [0, 4, 5], [1, 5, 4]]
+    _refused(v, np.array(tet_a + tet_b), "not watertight", "1 of 11 edges",
+             "0 open, 1 shared by three or more", "edge (0, 1)")
+
+
+def _merged_by_rows(vertices, faces):
+    """The reference: numpy's row-wise unique (sorts a structured view), first-seen order."""
+    unique, first, inverse = np.unique(vertices, axis=0, return_index=True, return_inverse=True)
+    order = np.argsort(first, kind="stable")
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    return unique[order], rank[inverse.reshape(-1)][faces]
+
+
+@given(st.integers(1, 40).flatmap(lambda n: st.tuples(
+    st.lists(st.tuples(*[st.sampled_from([-1.5, -0.0, 0.0, 1e-300, 2.0])] * 3),
+             min_size=n, max_size=n),
+    st.lists(st.tuples(*[st.integers(0, n - 1)] * 3), min_size=1, max_size=20))))
+def test_merging_agrees_with_row_wise_unique(case):
+    rows, faces = np.array(case[0], dtype=np.float64), np.array(case[1])
+    merged, remapped = merge_identical_vertices(rows, faces)
+    expected_v, expected_f = _merged_by_rows(rows, faces)
+    np.testing.assert_array_equal(merged, expected_v)
+    np.testing.assert_array_equal(remapped, expected_f)
+    np.testing.assert_array_equal(merged[remapped], rows[faces])  # the same corners
+
+
+def test_merging_survives_rows_that_share_a_mix(monkeypatch):
+    # Every row on one mix (a hash collision, forced): the exact fallback must still merge.
+    import interchange.head.mesh_check as mesh_check
+
+    monkeypatch.setattr(mesh_check, "_mix", lambda bits: np.zeros(len(bits), dtype=np.uint64))
+    rows = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [1.0, 2.0, 3.0], [-0.0, 5.0, 6.0],
+                     [0.0, 5.0, 6.0]])
+    merged, faces = merge_identical_vertices(rows, np.array([[0, 1, 2], [2, 3, 4]]))
+    np.testing.assert_array_equal(merged, [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [0.0, 5.0, 6.0]])
+    np.testing.assert_array_equal(faces, [[0, 1, 0], [0, 2, 2]])

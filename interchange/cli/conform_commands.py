@@ -94,9 +94,11 @@ def _usage_table(uses, max_factor: float) -> str:
 
 
 def cmd_conform(args: argparse.Namespace) -> int:
+    from interchange.conformance.parallel import default_jobs
     from interchange.conformance.suite import run_planned
 
     plan = _plan(args)
+    jobs = args.jobs or default_jobs()
     for row in plan.skipped_backends:
         print(f"interchange: skipping backend {row['name']}: {row['reason']} ({row['install']})",
               file=sys.stderr)
@@ -107,7 +109,7 @@ def cmd_conform(args: argparse.Namespace) -> int:
     try:
         result = run_planned(plan, archive_path=args.archive, junit_path=args.junit,
                              timings_path=args.timings, on_start=progress.show,
-                             revision=args.revision)
+                             revision=args.revision, jobs=jobs)
     finally:
         progress.clear()
     if not result.complete:

@@ -27,6 +27,17 @@ from interchange.swing.api import SWING_SEGMENTS
 __all__ = ["build_parser"]
 
 
+def _positive_int(text: str) -> int:
+    """An argparse type: a whole number ≥ 1 (else a usage error naming the value)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be at least 1")
+    return value
+
+
 def _add_format(p: argparse.ArgumentParser) -> None:
     p.add_argument("--format", choices=("text", "json"), default="text",
                    help="output format (default: text)")
@@ -595,6 +606,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plant-defect", metavar="NAME@BACKEND", action="append",
                    help="plant a deliberately broken model or plant in one backend, to see "
                         "the harness fail (repeatable, one per backend); names below")
+    p.add_argument("--jobs", metavar="N", type=_positive_int, default=None,
+                   help="run the (scenario, backend) runs in N worker processes (default: the "
+                        "number of cores); the verdicts and the archive's bytes are the same "
+                        "for every N")
     p.add_argument("--budget-report", action="store_true",
                    help="also list every budget entry: its budget, its recorded measured "
                         "error, the worst error it judged in this run and the ratio")

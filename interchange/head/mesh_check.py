@@ -57,14 +57,44 @@ class CheckedMesh:
         return len(self.faces)
 
 
+def _mix(bits: np.ndarray) -> np.ndarray:
+    """One 64-bit number per row of three 64-bit patterns (odd multipliers, XOR; wraps)."""
+    with np.errstate(over="ignore"):
+        return (bits[:, 0] * np.uint64(0x9E3779B97F4A7C15)
+                ^ bits[:, 1] * np.uint64(0xC2B2AE3D27D4EB4F)
+                ^ bits[:, 2] * np.uint64(0x165667B19E3779F9))
+
+
 def merge_identical_vertices(vertices: np.ndarray, faces: np.ndarray
                              ) -> tuple[np.ndarray, np.ndarray]:
-    """Merge vertices whose coordinates are bit-identical; keeps first-seen order."""
-    unique, first, inverse = np.unique(vertices, axis=0, return_index=True, return_inverse=True)
-    order = np.argsort(first, kind="stable")
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    return unique[order], rank[inverse.reshape(-1)][faces]
+    """Merge vertices whose coordinates are equal (bit-identical, with −0.0 equal to 0.0);
+    keeps first-seen order.
+
+    The rows are grouped by one sort of a 64-bit mix of their three coordinates' bit patterns,
+    and every group is checked to hold one row (a row-wise ``np.unique`` sorts a structured
+    view, ten times slower at 10⁶ rows); should two different rows share a mix, the rows are
+    sorted lexicographically instead."""
+    n = len(vertices)
+    if n == 0:
+        return vertices.copy(), faces.copy()
+    bits = (np.ascontiguousarray(vertices, dtype=np.float64) + 0.0).view(np.uint64)
+    mixed = _mix(bits)
+    order = np.argsort(mixed)
+    ordered = bits[order]
+    same_row = np.all(ordered[1:] == ordered[:-1], axis=1)
+    same_mix = mixed[order[1:]] == mixed[order[:-1]]
+    if np.any(same_mix & ~same_row):  # two different rows with one mix: sort the rows
+        order = np.lexsort((bits[:, 2], bits[:, 1], bits[:, 0]))
+        ordered = bits[order]
+        same_row = np.all(ordered[1:] == ordered[:-1], axis=1)
+    starts = np.concatenate([[True], ~same_row])
+    group = np.cumsum(starts) - 1  # group of each sorted row
+    first = np.minimum.reduceat(order, np.flatnonzero(starts))  # first-seen row of each group
+    rank = np.empty(len(first), dtype=np.intp)
+    rank[np.argsort(first, kind="stable")] = np.arange(len(first))
+    new_index = np.empty(n, dtype=np.intp)
+    new_index[order] = rank[group]
+    return vertices[np.sort(first)], new_index[faces]
 
 
 def _one(item: np.ndarray) -> str:
@@ -111,6 +141,22 @@ def _check_degenerate(source: str, v: np.ndarray, f: np.ndarray) -> None:
 
 
 def _check_edges(source: str, f: np.ndarray) -> None:
+    """Every undirected edge in exactly two faces, traversed once each way.
+
+    Each directed edge (a, b) is one integer, ``2 (min·n + max) + [a > b]``; after one sort of
+    those, a watertight and consistently wound mesh has them in pairs ``2k, 2k + 1``. Only when
+    that fails are the edges counted row-wise for the message."""
+    n = int(f.max()) + 1
+    a = np.concatenate([f[:, 0], f[:, 1], f[:, 2]]).astype(np.int64)
+    b = np.concatenate([f[:, 1], f[:, 2], f[:, 0]]).astype(np.int64)
+    keys = np.sort(2 * (np.minimum(a, b) * n + np.maximum(a, b)) + (a > b))
+    # sorted, so pairs (2k, 2k + 1) also rule out an edge in four faces (2k, 2k, 2k+1, 2k+1)
+    if np.all(keys[0::2] % 2 == 0) and np.array_equal(keys[1::2], keys[0::2] + 1):
+        return
+    _report_edges(source, f)
+
+
+def _report_edges(source: str, f: np.ndarray) -> None:
     directed = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
     undirected = np.sort(directed, axis=1)
     edges, counts = np.unique(undirected, axis=0, return_counts=True)
@@ -128,6 +174,7 @@ def _check_edges(source: str, f: np.ndarray) -> None:
         raise MeshError(source, "inconsistent winding",
                         f"{len(twice)} edge(s) are traversed the same way by both of their "
                         f"faces (neighbouring normals disagree), e.g. edge {_examples(twice)}")
+    raise AssertionError("the edge check's fast and full counts disagree")  # pragma: no cover
 
 
 def signed_volume(v: np.ndarray, f: np.ndarray) -> float:

@@ -63,6 +63,10 @@ def read_mesh(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     except ImportError as exc:  # pragma: no cover - trimesh is a core dependency
         raise InterchangeError("reading meshes needs trimesh (pip install trimesh)") from exc
     try:
+        if suffix == ".stl":  # trimesh's STL reader itself: without load()'s scene and copies
+            single = _read_stl(path)
+            if single is not None:
+                return single
         loaded = trimesh.load(str(path), force="mesh", process=False)
     except ImportError:  # trimesh's fallback for text it cannot parse needs optional modules
         raise InterchangeError(f"{path}: cannot read mesh: not a valid {suffix[1:].upper()} "
@@ -72,6 +76,20 @@ def read_mesh(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     vertices = np.asarray(getattr(loaded, "vertices", np.empty((0, 3))), dtype=np.float64)
     faces = np.asarray(getattr(loaded, "faces", np.empty((0, 3))))
     return vertices.reshape(-1, 3), faces.reshape(-1, 3).astype(np.intp)
+
+
+def _read_stl(path: Path) -> tuple[np.ndarray, np.ndarray] | None:
+    """An STL's one solid through ``trimesh.exchange.stl.load_stl`` (what ``trimesh.load``
+    calls, without the scene it builds, copies and concatenates: a third of the time at 10⁶
+    faces); None for a file of several solids, which ``trimesh.load`` joins."""
+    from trimesh.exchange.stl import load_stl
+
+    with path.open("rb") as stream:
+        loaded = load_stl(stream)
+    if "vertices" not in loaded or "faces" not in loaded:
+        return None
+    return (np.asarray(loaded["vertices"], dtype=np.float64).reshape(-1, 3),
+            np.asarray(loaded["faces"]).reshape(-1, 3).astype(np.intp))
 
 
 def obj_bytes(vertices: np.ndarray, faces: np.ndarray, comment: str = "") -> bytes:

@@ -47,8 +47,10 @@ def _per_joint(name: str, cls: type, doc: str) -> type:
     def by_name(self) -> dict[str, Any]:
         return {joint: getattr(self, joint) for joint in JOINTS}
 
-    return make_dataclass(name, [(joint, cls, nested(joint, cls)) for joint in JOINTS],
+    made = make_dataclass(name, [(joint, cls, nested(joint, cls)) for joint in JOINTS],
                           frozen=True, namespace={"by_name": by_name, "__doc__": doc})
+    made.__module__ = __name__  # importable by its name from here, so that it pickles
+    return made
 
 
 @dataclass(frozen=True)

@@ -329,7 +329,7 @@ def test_every_description_states_a_unit_or_meaning():
             if "items" in node:
                 walk(node["items"], f"{where}/items")
     owned = [v for v in SCHEMA_FILES if not v.startswith("foxglove.")]
-    assert len(owned) == 13
+    assert len(owned) == 14
     for version in owned:
         walk(schema_for(version), version)
 

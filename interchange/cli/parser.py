@@ -17,6 +17,7 @@ from interchange.cli import (
     history_commands,
     inertia_commands,
     replay_commands,
+    sweep_commands,
     swing_commands,
 )
 from interchange.club.model import DEFAULT_SEGMENTS
@@ -342,6 +343,37 @@ def _add_convert_command(sub) -> None:
     p.set_defaults(handler=convert_commands.cmd_convert)
 
 
+def _add_sweep_command(sub) -> None:
+    p = sub.add_parser("sweep", help="swing many club variants in many engines on Dask "
+                                     "distributed: one row per point and engine",
+                       description="Read a sweep spec (interchange/sweep-spec/v1, TOML or JSON: "
+                                   "a baseline club, a player, the parameters to vary as a grid "
+                                   "or seeded random samples, the engines and the outputs), "
+                                   "swing every point in every engine with the baseline swing's "
+                                   "torques held, and write one typed row per point and engine "
+                                   "(docs/sweep.md). Runs on a local Dask cluster unless "
+                                   "--scheduler names one. Finished rows are cached by the "
+                                   "SHA-256 of their inputs, so a rerun resumes. Exit 0 when "
+                                   "every row is ok, 1 when a point failed (its row says why) "
+                                   "or the spec cannot be read, 2 on a usage error.")
+    p.add_argument("spec", metavar="SPEC", help="the sweep spec (.toml or .json)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="a running Dask scheduler, tcp://host:port (default: a LocalCluster "
+                        "on this machine); the project's code is uploaded to its workers")
+    p.add_argument("--workers", metavar="N", type=_positive_int,
+                   help="worker processes of the local cluster (default: the number of cores)")
+    p.add_argument("-o", "--output", metavar="results.parquet|csv",
+                   help="write the rows as Parquet (units in the field metadata) or CSV "
+                        "(default: a table on stdout)")
+    p.add_argument("--archive", metavar="OUT.mcap",
+                   help="also write an MCAP archive: the spec and documents, versions, rows")
+    p.add_argument("--cache", metavar="DIR",
+                   help="the resume cache (default: OUTPUT.cache beside -o; none without -o)")
+    p.add_argument("--no-cache", action="store_true", help="compute every row afresh")
+    _add_format(p)
+    p.set_defaults(handler=sweep_commands.cmd_sweep)
+
+
 def _add_history_commands(sub) -> None:
     """``compare`` (two runs), ``history add|list`` (a store of many) and ``dashboard``."""
     p = sub.add_parser("compare", help="what moved between two conformance runs: inputs, "
@@ -634,6 +666,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_convert_command(sub)
     _add_replay_command(sub)
     _add_history_commands(sub)
+    _add_sweep_command(sub)
 
     p = sub.add_parser("version", help="print versions of interchange and its dependencies")
     _add_format(p)

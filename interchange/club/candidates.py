@@ -6,7 +6,8 @@ fitting session will add more kinds of change).
   and the inertia tensor about it unchanged (the point mass's own inertia is neglected).
 * :func:`with_tip_stiffness` scales the bending stiffness EI of the profile's stations at or
   beyond a declared distance from the butt (a stiffer tip section; GJ and the mass unchanged);
-  :func:`with_ei_scale` scales the whole profile.
+  :func:`with_ei_scale` scales the whole profile; :func:`with_ei_section_scale` the stations of a
+  section [from, to] from the butt.
 * :func:`with_hosel_setting` replaces the hosel adapter's setting (loft, lie and face deltas).
 * :func:`with_shaft_from` swaps in another document's shaft (profile, masses, balance point,
   length, name, frequency).
@@ -26,7 +27,8 @@ from interchange import wire
 from interchange.errors import ModelError
 from interchange.wire.models.fitting_document import FittingDocument
 
-__all__ = ["with_head_mass", "with_tip_stiffness", "with_ei_scale", "with_hosel_setting",
+__all__ = ["with_head_mass", "with_tip_stiffness", "with_ei_scale", "with_ei_section_scale",
+           "with_hosel_setting",
            "with_shaft_from", "with_length_delta"]
 
 
@@ -44,14 +46,23 @@ def with_head_mass(doc: FittingDocument, delta_g: float) -> FittingDocument:
 def with_tip_stiffness(doc: FittingDocument, scale: float, from_butt_mm: float) -> FittingDocument:
     """``doc`` with EI × ``scale`` at every profile station at least ``from_butt_mm`` from the
     butt (module docstring)."""
+    return with_ei_section_scale(doc, scale, from_butt_mm)
+
+
+def with_ei_section_scale(doc: FittingDocument, scale: float, from_butt_mm: float,
+                          to_butt_mm: float | None = None) -> FittingDocument:
+    """``doc`` with EI × ``scale`` at every profile station from ``from_butt_mm`` to
+    ``to_butt_mm`` (both included; None: to the tip) from the butt."""
     data = copy.deepcopy(wire.to_json(doc))
+    end = float("inf") if to_butt_mm is None else float(to_butt_mm)
     stations = [s for s in data["shaft"]["ei_profile_samples"]
-                if s["station_from_butt_mm"] >= from_butt_mm]
+                if from_butt_mm <= s["station_from_butt_mm"] <= end]
+    section = f"from {from_butt_mm:g} mm" + ("" if to_butt_mm is None else f" to {end:g} mm")
     if not stations:
-        raise ModelError(f"no EI station at or beyond {from_butt_mm:g} mm from the butt")
+        raise ModelError(f"no EI station {section} from the butt")
     for station in stations:
         station["ei_nm2"] = station["ei_nm2"] * float(scale)
-    return _reloaded(data, f"tip EI x {scale:g} from {from_butt_mm:g} mm")
+    return _reloaded(data, f"EI x {scale:g} {section}")
 
 
 def with_ei_scale(doc: FittingDocument, scale: float) -> FittingDocument:

@@ -51,6 +51,7 @@ SCHEMA_FILES: dict[str, str] = {
         "conformance-regression-budgets.v1.schema.json",
     "interchange/conform-timings/v1": "conform-timings.v1.schema.json",
     "interchange/history-record/v1": "history-record.v1.schema.json",
+    "interchange/sweep-spec/v1": "sweep-spec.v1.schema.json",
     "foxglove.FrameTransform": "foxglove-frame-transform.schema.json",
 }
 

@@ -2,7 +2,8 @@
 
 In one process (imports done first, so neither side pays for them): (1) the bare stepping of
 every bundled scenario on every installed backend — the same settles, sample-by-sample advances
-and load updates, with no readings, oracles, comparisons or output; (2) ``interchange conform``
+and load updates, with no readings, oracles, comparisons or output (the swing scenarios: the
+swings themselves, run as the runner runs them); (2) ``interchange conform``
 on the same scenarios and backends, without and with ``--archive``. Prints the wall times and
 the ratios conform / bare (target ≤ 1.10 without the archive), each the minimum over
 ``--repeat`` alternating measurements. Not a test: the figures in
@@ -22,7 +23,7 @@ import time
 
 import numpy as np
 
-from interchange.backends.base import available_backends, get_backend
+from interchange.backends.base import available_backends, declared_settings, get_backend
 from interchange.cli import main as cli_main
 from interchange.club.model import build_club_model
 from interchange.club.plant import build_plant, declared_club_settings
@@ -31,10 +32,35 @@ from interchange.conformance.runner import _rig, scenario_settings
 from interchange.conformance.scenario import default_scenarios
 
 
+def bare_swing_s(scenario, backend) -> float:
+    """The swing scenarios' engine work: the swing to impact (and, for the counterfactual, the
+    candidate's swing too), as the runner calls them, without its comparisons or output."""
+    from interchange.counterfactual.case import swing_case
+    from interchange.counterfactual.forward import forward_counterfactual
+    from interchange.swing.rig import swing_club_model, swing_tree
+    from interchange.swing.simulate import BALL, SwingOptions, run_swing
+
+    model = swing_club_model(scenario.document, scenario.segments)
+    settings = scenario_settings(scenario, declared_settings(
+        backend, swing_tree(scenario.player, model)))
+    options = SwingOptions(sample_s=scenario.sample_interval_s, impact=BALL)
+    start = time.perf_counter()
+    if scenario.procedure == "swing":
+        run_swing(backend, scenario.player, model, scenario.document.head.nominal_loft_rad,
+                  options, settings)
+    else:
+        case = swing_case(scenario.document, scenario.player, backend.name, scenario.segments,
+                          options, settings, model=model)
+        forward_counterfactual(case, scenario.candidate, scenario.release)
+    return time.perf_counter() - start
+
+
 def bare_stepping_s(scenario, backend_name: str) -> float:
     """The engine work of one run as the runner does it (statics at the declared step, dynamics
     at the scenario's), without readings; plant construction is not timed."""
     backend = get_backend(backend_name)
+    if scenario.procedure in ("swing", "counterfactual"):
+        return bare_swing_s(scenario, backend)
     rig = _rig(scenario)
     model = build_club_model(scenario.document, segments=scenario.segments, root_m=rig.root_m)
     declared = declared_club_settings(backend, model, rig)
@@ -62,7 +88,7 @@ def bare_stepping_s(scenario, backend_name: str) -> float:
 
 def conform_s(backends: list[str], archive: str | None) -> tuple[float, float]:
     """(wall time of the whole conform command, time it spent stepping the engines)."""
-    argv = ["conform", "--backends", ",".join(backends), "--format", "json"]
+    argv = ["conform", "--backends", ",".join(backends), "--format", "json", "--jobs", "1"]
     if archive:
         argv += ["--archive", archive]
     stepping = []

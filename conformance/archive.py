@@ -6,7 +6,7 @@ One file per run (JSON-encoded messages, ``jsonschema`` schemas from ``schemas/`
   ``swing-sim/delivery-trajectory/v1`` document per message;
 * ``/conformance/<scenario>/<backend>/result`` — scalar results
 (``interchange/conformance-result/v1``);
-* ``/conformance/<scenario>/<backend>/tf`` — ``foxglove.FrameTransform`` of the head and of each
+* ``/conformance/<scenario>/<backend>/tf`` — ``foxglove.FrameTransforms`` (one message per sample) of the head and of each
   shaft segment at every sample, for replay in Foxglove;
 * ``/conformance/comparisons`` — every diff with its verdict
   (``interchange/conformance-comparison/v1``);
@@ -52,7 +52,7 @@ __all__ = ["ArchiveWriter", "archive_info", "export_trajectory", "git_revision",
 _SCHEMAS = {"trajectory": "swing-sim/delivery-trajectory/v1",
             "result": "interchange/conformance-result/v1",
             "comparison": "interchange/conformance-comparison/v1",
-            "tf": "foxglove.FrameTransform"}
+            "tf": "foxglove.FrameTransforms"}
 
 
 def git_revision() -> str:
@@ -172,26 +172,32 @@ class ArchiveWriter:
         self.finished.append(f"{scenario.name}/{out.backend}")
 
     def _poses(self, topic: str, backend: str, rec, meta: dict[str, str]) -> None:
-        """foxglove.FrameTransform of the head and each segment at every sample."""
+        """One foxglove.FrameTransforms per sample: the head and each segment at that time.
+
+        One message per sample, not one per frame: the MCAP writer's cost is per message, and
+        an archive's ~36 000 single transforms per engine made ``--archive`` cost 1.12× the
+        run (now 1.0x; docs/conformance.md, "Overhead"). The JSON is formatted here, floats as
+        ``repr`` (the shortest round-trip decimal, which is what JSON needs)."""
         names = ["head"] + [f"segment_{j + 1}" for j in range(rec.segment_positions.shape[1])]
         positions = np.concatenate([rec.position[:, None, :], rec.segment_positions],
                                    axis=1).tolist()  # Python floats: repr is the JSON number
         quats = matrices_to_quats(np.concatenate([rec.rotation[:, None], rec.segment_rotations],
                                                  axis=1)).tolist()
         channel = self._channel(topic, "tf", **meta)
+        heads = [f'"parent_frame_id":"world","child_frame_id":"{backend}/{name}",'
+                 for name in names]
         for i, t in enumerate(rec.time_s.tolist()):
             ns = _ns(t)
-            stamp = f'{{"sec":{ns // 1_000_000_000},"nsec":{ns % 1_000_000_000}}}'
-            for j, name in enumerate(names):
-                x, y, z = positions[i][j]
-                w, qx, qy, qz = quats[i][j]
-                data = (f'{{"timestamp":{stamp},"parent_frame_id":"world",'
-                        f'"child_frame_id":"{backend}/{name}","translation":{{"x":{x!r},'
-                        f'"y":{y!r},"z":{z!r}}},"rotation":{{"x":{qx!r},"y":{qy!r},'
-                        f'"z":{qz!r},"w":{w!r}}}}}')
-                self._sequence += 1
-                self._writer.add_message(channel_id=channel, log_time=ns, publish_time=ns,
-                                         data=data.encode("ascii"), sequence=self._sequence)
+            stamp = f'{{"timestamp":{{"sec":{ns // 1_000_000_000},"nsec":{ns % 1_000_000_000}}},'
+            frames = ",".join(
+                f'{stamp}{head}"translation":{{"x":{x!r},"y":{y!r},"z":{z!r}}},'
+                f'"rotation":{{"x":{qx!r},"y":{qy!r},"z":{qz!r},"w":{w!r}}}}}'
+                for head, (x, y, z), (w, qx, qy, qz) in zip(heads, positions[i], quats[i],
+                                                            strict=True))
+            self._sequence += 1
+            self._writer.add_message(channel_id=channel, log_time=ns, publish_time=ns,
+                                     data=f'{{"transforms":[{frames}]}}'.encode("ascii"),
+                                     sequence=self._sequence)
 
     def add_trajectory(self, scenario: str, backend: str, trajectory: dict[str, Any],
                        recording=None) -> None:

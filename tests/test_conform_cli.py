@@ -63,13 +63,14 @@ def test_archive_reads_back_and_every_message_validates(mujoco_run):
     _, out, archive, _ = mujoco_run
     validators = {"swing-sim/delivery-trajectory/v1":
                   jsonschema.Draft202012Validator(_schema("delivery-trajectory.v1.schema.json")),
-                  "foxglove.FrameTransform":
-                  jsonschema.Draft202012Validator(_schema("foxglove-frame-transform.schema.json")),
+                  "foxglove.FrameTransforms":
+                  jsonschema.Draft202012Validator(_schema("foxglove-frame-transforms.schema.json")),
                   "interchange/conformance-comparison/v1":
                   jsonschema.Draft202012Validator(_schema("conformance-comparison.v1.schema.json")),
                   "interchange/conformance-result/v1":
                   jsonschema.Draft202012Validator(_schema("conformance-result.v1.schema.json"))}
     counts: dict[str, int] = {}
+    frames: set[int] = set()
     with archive.open("rb") as stream:
         reader = make_reader(stream)
         for schema, channel, message in reader.iter_messages():
@@ -78,6 +79,8 @@ def test_archive_reads_back_and_every_message_validates(mujoco_run):
             data = json.loads(message.data)
             validators[schema.name].validate(data)
             counts[schema.name] = counts.get(schema.name, 0) + 1
+            if schema.name == "foxglove.FrameTransforms":
+                frames.add(len(data["transforms"]))
             if schema.name == "swing-sim/delivery-trajectory/v1":
                 wire.from_json(data)  # also the project's own cross-field rules
     with archive.open("rb") as stream:
@@ -86,7 +89,8 @@ def test_archive_reads_back_and_every_message_validates(mujoco_run):
         attachments = {a.name: a.data for a in reader.iter_attachments()}
     assert counts["swing-sim/delivery-trajectory/v1"] == 5  # the five dynamic scenarios
     assert counts["interchange/conformance-comparison/v1"] == len(out["verdicts"])
-    assert counts["foxglove.FrameTransform"] == 21 * (1000 + 500 + 200)  # head + 20 segments
+    assert counts["foxglove.FrameTransforms"] == 1000 + 500 + 200  # one per sample
+    assert frames == {21}  # the head and 20 segments in each
     digest = hashlib.sha256(EXAMPLE.read_bytes()).hexdigest()
     assert metadata["inputs"]["document:example:fitting-document.json"] == digest
     assert attachments["example:fitting-document.json"] == EXAMPLE.read_bytes()

@@ -258,14 +258,18 @@ def test_mcap_reader_reads_the_archive(via_mcap, swing, capsys):
                 trajectory = json.loads(message.data)
             elif transform is None:
                 transform = json.loads(message.data)
-    assert schemas == {"swing-sim/delivery-trajectory/v1", "foxglove.FrameTransform"}
+    assert schemas == {"swing-sim/delivery-trajectory/v1", "foxglove.FrameTransforms"}
     n = len(swing.samples)
     assert counts == {"/conformance/swing/mujoco/trajectory": 1,
-                      "/conformance/swing/mujoco/tf": n * 5}  # head and 4 segments
+                      "/conformance/swing/mujoco/tf": n}  # one message per sample
     assert wire.dump_bytes(wire.from_json(trajectory)) == wire.dump_bytes(swing)
-    assert set(transform) == {"timestamp", "parent_frame_id", "child_frame_id", "translation",
+    frames = transform["transforms"]
+    assert len(frames) == 5  # the head and 4 segments
+    assert set(frames[0]) == {"timestamp", "parent_frame_id", "child_frame_id", "translation",
                               "rotation"}
-    assert transform["child_frame_id"] == "mujoco/head"
+    assert [f["child_frame_id"] for f in frames] == ["mujoco/head"] + [
+        f"mujoco/segment_{j}" for j in range(1, 5)]
+    assert len({json.dumps(f["timestamp"]) for f in frames}) == 1
     # the project's own archive commands read it
     code, out, _ = _run(capsys, "archive", "info", str(path))
     assert code == 0 and "finished: swing/mujoco" in out

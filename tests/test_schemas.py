@@ -319,7 +319,7 @@ def test_invalid_mutation_is_reported_at_its_pointer(version, edit, pointer):
 
 def test_every_description_states_a_unit_or_meaning():
     """Every property of every schema the project owns has a description (Foxglove's
-    FrameTransform schema is Foxglove's, kept as published)."""
+    FrameTransforms schema is Foxglove's layout, kept as published)."""
     def walk(node, where):
         if isinstance(node, dict):
             if "properties" in node:

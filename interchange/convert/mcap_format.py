@@ -6,7 +6,7 @@ Writing gives, for the run ``SCENARIO/BACKEND`` (``--run``, else the trajectory'
 ``source_backend``):
 
 * ``/conformance/SCENARIO/BACKEND/trajectory`` — the trajectory, one JSON message, exactly;
-* ``/conformance/SCENARIO/BACKEND/tf`` — ``foxglove.FrameTransform`` of the head (the samples'
+* ``/conformance/SCENARIO/BACKEND/tf`` — ``foxglove.FrameTransforms`` of the head (the samples'
   pose) and, with generalised coordinates, of each shaft segment (forward kinematics) at every
   sample; MCAP times are unsigned, so log times count from the first sample (t − t₀);
 * metadata ``interchange`` (the version; no git revision), ``convert`` (the run, the SHA-256

@@ -52,7 +52,7 @@ SCHEMA_FILES: dict[str, str] = {
     "interchange/conform-timings/v1": "conform-timings.v1.schema.json",
     "interchange/history-record/v1": "history-record.v1.schema.json",
     "interchange/sweep-spec/v1": "sweep-spec.v1.schema.json",
-    "foxglove.FrameTransform": "foxglove-frame-transform.schema.json",
+    "foxglove.FrameTransforms": "foxglove-frame-transforms.schema.json",
 }
 
 

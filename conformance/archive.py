@@ -6,8 +6,8 @@ One file per run (JSON-encoded messages, ``jsonschema`` schemas from ``schemas/`
   ``swing-sim/delivery-trajectory/v1`` document per message;
 * ``/conformance/<scenario>/<backend>/result`` — scalar results
 (``interchange/conformance-result/v1``);
-* ``/conformance/<scenario>/<backend>/tf`` — ``foxglove.FrameTransforms`` (one message per sample) of the head and of each
-  shaft segment at every sample, for replay in Foxglove;
+* ``/conformance/<scenario>/<backend>/tf`` — ``foxglove.FrameTransforms``, one message per
+  sample: the head and each shaft segment at that time, for replay in Foxglove;
 * ``/conformance/comparisons`` — every diff with its verdict
   (``interchange/conformance-comparison/v1``);
 * metadata ``interchange`` (project version, git revision), ``inputs`` (SHA-256 of every input

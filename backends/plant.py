@@ -10,8 +10,9 @@ state: the :class:`Engine` protocol. :class:`TreePlant` owns the rest:
   engine's own clock accumulates round-off), or the engine's own for a variable-step one;
 * **non-finite checks** after every advance, raising :class:`~interchange.errors.SimulationError`
   (engine-specific checks, such as MuJoCo's bad-acceleration warning, stay in the adapters);
-* **settling** to a static equilibrium: near-critical damping (α = SETTLE_DAMPING_ALPHA_S)
-  stepped to rest, or an engine's own static solve where explicit damping cannot do it;
+* **settling** to a static equilibrium: solved directly by Newton on the engine's own forces and
+  pose Jacobians (``backends/statics.py``) with a fixed base, an engine's own static solve where
+  it has one, or near-critical damping (α = SETTLE_DAMPING_ALPHA_S) stepped to rest;
 * **readings** in world axes: frame poses and twists, momentum and energies from the bodies'
   poses and twists and the tree's mass properties (unless the engine computes them itself).
 """
@@ -220,22 +221,46 @@ class TreePlant:
         self.engine.set_generalized_forces(self._inputs.copy())
 
     # ------------------------------------------------------------------ statics
+    def held_loads(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """The held loads: frame name → (force, torque), world axes."""
+        return {name: (f.copy(), t.copy()) for name, (f, t) in self._loads.items()}
+
+    def held_inputs(self) -> np.ndarray:
+        """The held generalised forces on the coordinates (N·m)."""
+        return self._inputs.copy()
+
     def settle(self, tolerance_rad: float = 1e-12, max_time_s: float = 30.0,
-               damping_alpha_s: float = SETTLE_DAMPING_ALPHA_S) -> None:
-        """Static equilibrium under the held loads: the engine's own static solve where it has
-        one, else stiffness-proportional damping c = ``damping_alpha_s`` · k (the default is
-        near-critical for a driver's first bending mode) stepped to rest; the velocities are
-        then zero. Every coordinate needs a spring (an unsprung one would not be damped)."""
+               damping_alpha_s: float = SETTLE_DAMPING_ALPHA_S, method: str = "auto") -> None:
+        """Static equilibrium under the held loads; the velocities are then zero. ``method``:
+
+        * ``"newton"``: solved directly (:mod:`interchange.backends.statics`: Newton on the
+          engine's own generalised forces and pose Jacobians); needs a fixed base;
+        * ``"stepping"``: stiffness-proportional damping c = ``damping_alpha_s`` · k (the
+          default is near-critical for a driver's first bending mode) stepped to rest;
+        * ``"auto"``: the engine's own static solve where it has one (PyBullet), else stepping
+          (what ``interchange conform`` uses, its budgets measured with it; docs/club-model.md).
+
+        Every coordinate needs a spring (an unsprung one would have no unique rest)."""
         unsprung = [c.name for c in self.tree.coordinates() if not c.stiffness_nm_rad > 0.0]
         if unsprung:
             raise ModelError(f"settling damps each coordinate in proportion to its spring; "
                              f"{', '.join(unsprung)} has none")
+        if method not in ("auto", "newton", "stepping"):
+            raise ModelError(f"unknown settling method {method!r}")
         solve = getattr(self.engine, "solve_static", None)
-        if solve is not None:
+        if method == "auto" and solve is not None:
             if self._inputs.any() or self.tree.gravity_in_world_m_s2.any():
                 raise EngineLimitError(f"{self.engine_name}'s static solve takes external loads "
                                        "only (no gravity, no inputs)")
             solve(min(tolerance_rad, 1e-13))  # its iterations are cheap; converge fully
+            return
+        if method == "newton":
+            if self.tree.free_joint is not None:
+                raise ModelError("the static Newton solve needs a fixed base (this tree has a "
+                                 "free body); settle by stepping")
+            from interchange.backends.statics import solve_static_newton
+
+            solve_static_newton(self, tolerance_rad)
             return
         self.engine.set_damping(damping_alpha_s * self.tree.stiffness_nm_rad())
         try:

@@ -45,11 +45,12 @@ class StaticResponse:
 
 
 def static_response(plant: Plant, force_in_butt_n=(0.0, 0.0, 0.0),
-                    torque_in_butt_nm=(0.0, 0.0, 0.0)) -> StaticResponse:
-    """Equilibrium under a tip force (at the shaft tip point) and torque, from rest."""
+                    torque_in_butt_nm=(0.0, 0.0, 0.0), method: str = "auto") -> StaticResponse:
+    """Equilibrium under a tip force (at the shaft tip point) and torque, from rest
+    (``method``: how it is found, :meth:`TreePlant.settle`)."""
     plant.reset()
     plant.set_tip_load(np.asarray(force_in_butt_n, float), np.asarray(torque_in_butt_nm, float))
-    plant.settle()
+    plant.settle(method=method)
     tip = plant.tip_pose_in_world()
     return StaticResponse(tip.translation - np.array([0.0, 0.0, plant.model.length_m]),
                           rotation_vector(tip.rotation), plant.shaft_deflection(),

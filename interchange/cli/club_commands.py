@@ -140,10 +140,16 @@ def cmd_static(args: argparse.Namespace) -> int:
                                     oracle_deflection)})
     else:
         backend, plant = _plant(args, doc, clamp)
-        r = static_response(plant, force, torque)
+        own = getattr(plant.tree_plant.engine, "solve_static", None) is not None
+        method = "auto" if own else args.solve  # PyBullet: its own static iteration
+        r = static_response(plant, force, torque, method=method)
+        how = ("its own static solve" if own else
+               "Newton on its forces and kinematics" if method == "newton" else
+               "stepped to rest")
         data.update({"backend": backend.name, "backend_version": backend.version(),
                      "segments": args.segments, "settings": plant.settings.to_json(),
-                     "source": f"{backend.name} {backend.version()} (settled equilibrium)",
+                     "solve": how,
+                     "source": f"{backend.name} {backend.version()} (equilibrium: {how})",
                      **_static_json(r.tip_displacement_m, r.tip_rotation_rad, r.deflection),
                      "oracle": {"source": oracle.source,
                                 **_static_json(oracle.tip_displacement_m,

@@ -573,6 +573,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_club_options(p)
     p.add_argument("--tip-force-n", metavar="FX,FY,FZ", help="tip force, N")
     p.add_argument("--tip-torque-nm", metavar="TX,TY,TZ", help="tip torque, N·m")
+    p.add_argument("--solve", choices=("newton", "stepping"), default="newton",
+                   help="newton: the equilibrium solved directly on the engine's own forces "
+                        "and kinematics (default; PyBullet uses its own static iteration); "
+                        "stepping: damped and stepped to rest, as interchange conform does")
     _add_format(p)
     p.set_defaults(handler=club_commands.cmd_static)
 

@@ -79,9 +79,11 @@ class ClubPlant:
         """Integrate to ``time_s``; raises :class:`SimulationError` on a blow-up."""
         self.tree_plant.advance_to(time_s)
 
-    def settle(self, tolerance_rad: float = 1e-12, max_time_s: float = 30.0) -> None:
-        """Static equilibrium under the held loads (:meth:`TreePlant.settle`)."""
-        self.tree_plant.settle(tolerance_rad, max_time_s)
+    def settle(self, tolerance_rad: float = 1e-12, max_time_s: float = 30.0,
+               method: str = "auto") -> None:
+        """Static equilibrium under the held loads (:meth:`TreePlant.settle`; ``method``:
+        auto, newton or stepping)."""
+        self.tree_plant.settle(tolerance_rad, max_time_s, method=method)
 
     # ------------------------------------------------------------------------ readings
     def tip_pose_in_world(self) -> RigidTransform:

@@ -45,8 +45,8 @@ def test_newton_gives_one_equilibrium_in_three_engines_and_stepping_agrees():
     scale = np.abs(q["mujoco"]).max()
     for b in ("dart", "drake"):  # the same model, three engines' forces and kinematics
         assert np.abs(q[b] - q["mujoco"]).max() < 1e-10 * scale, b
-    for b, p in newton.items():
-        assert np.abs(p.tree_plant.velocities()).max() == 0.0  # left at rest
+    for plant in newton.values():
+        assert np.abs(plant.tree_plant.velocities()).max() == 0.0  # left at rest
     # Stepping stops when no angle moves 1e-12 rad in 0.05 s (MuJoCo, DART: that close to
     # rest); Drake's SAP also needs a relative part (settle_relative) and stops 1e-6 away.
     for b, limit in (("mujoco", 2e-10), ("dart", 2e-10), ("drake", 5e-6)):

@@ -55,7 +55,7 @@ def vibration_s(name: str, doc, segments: int, span_s: float) -> float:
     plant = _plant(name, doc, segments)
     plant.reset()
     plant.set_tip_load(FORCE_N, TORQUE_NM)
-    plant.settle()
+    plant.settle(method="auto" if name == "pybullet" else "newton")
     plant.set_tip_load(np.zeros(3), np.zeros(3))
     start = time.perf_counter()
     for k in range(1, int(round(span_s / 1e-3)) + 1):
@@ -78,7 +78,7 @@ def main() -> None:
         "fitting-document.json")))
     names = args.backends.split(",")
     ns = [int(n) for n in args.segments.split(",")]
-    print("statics: wall s, Newton (stepping)")
+    print("statics: wall s, Newton (stepping); PyBullet: its own static iteration")
     print(f"{'backend':<9}" + "".join(f"{f'N={n}':>22}" for n in ns))
     for name in names:
         cells = []
@@ -86,7 +86,7 @@ def main() -> None:
             if name == "pybullet" and n > 39:
                 cells.append(f"{'-':>22}")
                 continue
-            newton = static_s(name, doc, n, "auto")
+            newton = static_s(name, doc, n, "auto" if name == "pybullet" else "newton")
             step = (f" ({static_s(name, doc, n, 'stepping'):.3f})"
                     if n <= args.stepping_up_to and name in args.stepping_backends.split(",")
                     else "")

@@ -102,12 +102,16 @@ def solve_static_newton(plant: TreePlant, tolerance_rad: float) -> int:
     a = _bias_matrix(plant, q)
     r = _residual(plant, q)
     for iteration in range(1, MAX_NEWTON_ITERATIONS + 1):
-        step = np.linalg.solve(a, -r)
+        try:
+            step = np.linalg.solve(a, -r)
+        except np.linalg.LinAlgError:
+            raise SimulationError(f"{plant.engine_name}'s static Newton matrix is singular (a "
+                                  "coordinate without stiffness?)") from None
         q = q + step
         r_next = _residual(plant, q)
         if not np.isfinite(r_next).all():
-            raise SimulationError(f"{plant.engine_name}'s static Newton iteration left finite "
-                                  "states")
+            raise SimulationError(f"{plant.engine_name}'s static Newton iteration produced "
+                                  "non-finite states")
         if np.abs(step).max() <= tolerance_rad:
             plant.engine.set_state(q, np.zeros(len(q)))
             return iteration

@@ -10,8 +10,9 @@ do not depend on the number of jobs; only the wall time does.
 The workers are started with ``spawn``: a fresh interpreter each, with no engine state inherited
 from this one (forking a process that holds Drake's or OpenSim's threads is unsafe). A planted
 defect travels by name and is looked up again in the worker (its functions are not picklable).
-A worker that dies (a crash inside an engine) fails the runs it took with that reason; Ctrl-C
-cancels whatever has not started.
+A worker that dies (a crash inside an engine) breaks the pool: it is restarted for the runs not
+yet taken back, and the run being awaited is run again in a pool of its own, where it fails
+(with that reason) only if it is the one that crashed. Ctrl-C cancels whatever has not started.
 
 **BLAS runs on one thread** in every run, in this process and in the workers, whatever ``jobs``:
 OpenBLAS's threaded kernels sum in an order that depends on its thread count, which changed the
@@ -81,7 +82,7 @@ class RunPool:
             raise ValueError(f"jobs must be at least 1 (got {jobs})")
         self.jobs, self.segment_poses = jobs, segment_poses
         self._pending: dict[tuple[int, str], tuple[Scenario, str, Defect | None]] = {}
-        self._futures: dict[tuple[int, str], tuple[Future, str]] = {}
+        self._futures: dict[tuple[int, str], Future] = {}
         self._executor: ProcessPoolExecutor | None = None
 
     def submit(self, index: int, scenario: Scenario, backend: str,
@@ -89,35 +90,66 @@ class RunPool:
         """Plan the run of scenario number ``index`` on ``backend`` (started at once when
         parallel)."""
         key = (index, backend)
-        if self.jobs == 1:
-            self._pending[key] = (scenario, backend, defect)
-            return
+        self._pending[key] = (scenario, backend, defect)
+        if self.jobs > 1:
+            self._start(key)
+
+    def _start(self, key: tuple[int, str]) -> None:
         if self._executor is None:
             self._executor = ProcessPoolExecutor(max_workers=self.jobs,
                                                  mp_context=multiprocessing.get_context("spawn"),
                                                  initializer=_start_worker)
-        future = self._executor.submit(_run_in_worker, scenario, backend, self.segment_poses,
-                                       _defect_ref(defect))
-        self._futures[key] = (future, scenario.name)
+        scenario, backend, defect = self._pending[key]
+        self._futures[key] = self._executor.submit(_run_in_worker, scenario, backend,
+                                                   self.segment_poses, _defect_ref(defect))
+
+    def _restart_pool(self, but: tuple[int, str]) -> None:
+        """After a worker died: a fresh pool, and every run not yet taken back (``but`` this
+        one) submitted again."""
+        broken, self._executor = self._executor, None
+        if broken is not None:
+            broken.shutdown(wait=False, cancel_futures=True)
+        for key in list(self._futures):
+            if key != but:
+                self._start(key)
+
+    def _alone(self, key: tuple[int, str]):
+        """The run in a pool of its own: whether it is the one that kills its worker."""
+        from interchange.conformance.runner import Verdict
+
+        scenario, backend, defect = self._pending[key]
+        with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"),
+                                 initializer=_start_worker) as alone:
+            future = alone.submit(_run_in_worker, scenario, backend, self.segment_poses,
+                                  _defect_ref(defect))
+            try:
+                return future.result()
+            except BrokenProcessPool as exc:
+                return Verdict.failed_run(scenario.name, backend,
+                                          f"the worker process running it died ({exc}); rerun "
+                                          "with --jobs 1 to see the engine's own error")
 
     def result(self, index: int, backend: str):
         """The run's :class:`~interchange.conformance.runner.RunOutput`, or its failed
-        ``(run)`` verdict."""
+        ``(run)`` verdict. When a worker dies, the pool breaks and every run it had not
+        finished fails with it: the pool is restarted for the others, and this run is run
+        again alone, where it fails only if it is the one that crashed."""
         from interchange.conformance.runner import Verdict, describe_failure, run_safely
 
         key = (index, backend)
-        if key in self._pending:
-            scenario, name, defect = self._pending.pop(key)
+        scenario, name, defect = self._pending[key]
+        if self.jobs == 1:
+            del self._pending[key]
             return run_safely(scenario, name, self.segment_poses, defect)
-        future, scenario_name = self._futures.pop(key)
         try:
-            return future.result()
-        except BrokenProcessPool as exc:
-            return Verdict.failed_run(scenario_name, backend,
-                                      f"the worker process running it died ({exc}); "
-                                      "rerun with --jobs 1 to see the engine's own error")
+            out = self._futures[key].result()
+        except BrokenProcessPool:
+            self._restart_pool(but=key)
+            out = self._alone(key)
         except Exception as exc:  # a result that could not be sent back, say
-            return Verdict.failed_run(scenario_name, backend, describe_failure(exc))
+            out = Verdict.failed_run(scenario.name, backend, describe_failure(exc))
+        del self._futures[key], self._pending[key]
+        return out
 
     def close(self, cancel: bool = False) -> None:
         """Stop the workers (``cancel``: drop the runs not yet started, as after Ctrl-C)."""

@@ -73,3 +73,30 @@ def test_the_default_is_the_cores_this_process_may_use():
     import os
 
     assert default_jobs() == len(os.sched_getaffinity(0)) >= 1
+
+
+def _crash(plant):
+    """A planted defect that kills the worker process building the plant (an engine crash)."""
+    import os
+
+    os._exit(3)
+
+
+def test_a_worker_that_dies_fails_its_own_runs_only(tmp_path):
+    from interchange.conformance.defects import Defect
+    from interchange.conformance.runner import run_suite
+    from interchange.conformance.scenario import default_scenarios
+
+    crash = Defect("worker_crash", "the worker dies", (), plant=_crash)
+    plan = plan_suite(["mujoco", "dart"], scenarios=["static_tip_load", "modes"])
+    suite = run_suite(plan.scenarios, plan.backends, plan.budgets, defects={"dart": crash},
+                      jobs=2)
+    died = [v for v in suite.verdicts if v.quantity == "(run)"]
+    assert [(v.scenario, v.backend) for v in died] == [("static_tip_load", "dart"),
+                                                       ("modes", "dart")]
+    assert all("the worker process running it died" in v.reason for v in died)
+    # MuJoCo's runs, in flight when the pool broke, were run again and judged
+    assert [(o.scenario, o.backend) for o in suite.outputs] == [("static_tip_load", "mujoco"),
+                                                                ("modes", "mujoco")]
+    assert all(v.passed for v in suite.verdicts if v.backend == "mujoco")
+    assert default_scenarios  # the bundled scenarios, as the plan read them

@@ -82,6 +82,8 @@ def grid_rows(tmp_path_factory):
     (lambda t: t + '\n[[parameter]]\nkind = "hosel_setting"\nvalues = [1.0]\n',
      "/parameter/2/values", "does not apply to a hosel_setting parameter"),
     (lambda t: t.replace("values = [0.0, 8.0]", "values = [0.0, nan]"), "", "nan"),
+    (lambda t: t.replace('kind = "length_delta_mm"', 'kind = "length_delta_mm"\nname = "status"'),
+     "/parameter/1/name", "is one of the table's own column names"),
 ])
 def test_a_bad_spec_names_the_file_and_the_pointer(tmp_path, edit, pointer, fragment):
     from interchange.sweep.spec import load_sweep_spec
@@ -207,6 +209,21 @@ def test_the_resume_cache_skips_finished_rows_and_ignores_damaged_ones(tmp_path,
     files[1].write_text("{not json", encoding="utf-8")
     resumed = _run(_spec(tmp_path), workers=1, cache_dir=cache)
     assert (resumed.computed, resumed.cached) == (2, 2) and resumed.rows == grid_rows.rows
+
+
+def test_repeated_points_are_computed_once_and_cached_rows_take_their_new_place(tmp_path):
+    cache = tmp_path / "cache"
+    one = GRID.replace("values = [0.0, 8.0]", "values = [8.0]").replace(
+        "values = [0.0, -5000.0]", "values = [0.0]")
+    first = _run(_spec(tmp_path, one, "one.toml"), workers=1, cache_dir=cache)
+    assert [r["point"] for r in first.rows] == [0]
+    three = one.replace("values = [8.0]", "values = [0.0, 8.0, 8.0]")
+    again = _run(_spec(tmp_path, three, "three.toml"), workers=1, cache_dir=cache)
+    assert [r["point"] for r in again.rows] == [0, 1, 2]  # not the cached row's old 0
+    assert (again.computed, again.cached) == (1, 2)
+    assert again.rows[1] == {**first.rows[0], "point": 1}
+    assert again.rows[2] == {**first.rows[0], "point": 2}
+    assert again.rows[0]["delta_clubhead_speed_m_s"] == 0.0
 
 
 def test_the_command_writes_parquet_with_units_csv_json_and_an_archive(tmp_path, capsys,

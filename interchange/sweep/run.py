@@ -107,7 +107,11 @@ def _connect(scheduler: str | None, workers: int | None):
     cluster = LocalCluster(n_workers=workers or default_jobs(), threads_per_worker=1,
                            processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0",
                            silence_logs=logging.ERROR)
-    return Client(cluster), cluster
+    try:
+        return Client(cluster), cluster
+    except BaseException:
+        cluster.close()
+        raise
 
 
 def _ship(client, folder: Path) -> None:
@@ -132,6 +136,12 @@ def build_tasks(spec: SweepSpec, versions: dict[str, str]) -> list[Task]:
     return tasks
 
 
+def _as_row_of(row: dict[str, Any], task: Task) -> dict[str, Any]:
+    """A computed or cached row as ``task``'s: its point, engine and parameter values (the
+    results depend on the inputs only, not on where the point is in the spec)."""
+    return {**row, "point": task.point, "engine": task.engine, **task.labels}
+
+
 def _lost_row(task: Task, exc: BaseException) -> dict[str, Any]:
     return {"point": task.point, "engine": task.engine, "status": "failed",
             "error": f"the task was lost ({type(exc).__name__}: {exc}); rerun to retry it",
@@ -148,11 +158,11 @@ def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | N
     for an external scheduler is written (default: a temporary folder)."""
     import tempfile
 
-    from distributed import as_completed
-
     start = time.perf_counter()
     cache = ResultCache(cache_dir)
     client, cluster = _connect(scheduler, workers)
+    from distributed import as_completed  # importable: _connect checked
+
     try:
         with tempfile.TemporaryDirectory(dir=work_dir) as tmp:
             if scheduler is not None:
@@ -164,27 +174,33 @@ def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | N
             for task in tasks:
                 hit = cache.get(task.key)
                 if hit is not None:
-                    rows[(task.point, task.engine)] = hit
+                    rows[(task.point, task.engine)] = _as_row_of(hit, task)
                 else:
                     todo.append(task)
             total = len(tasks)
             if on_progress is not None:
                 on_progress(len(rows), total, time.perf_counter() - start)
-            by_key = {}
-            futures = []
+            # Points with the same inputs (a grid's repeated value, a random draw twice) are one
+            # task, computed once; its row goes to each of them.
+            same: dict[str, list[Task]] = {}
             for task in todo:
-                future = client.submit(evaluate_task, task, key=f"interchange-sweep-{task.key}",
-                                       retries=TASK_RETRIES)
-                by_key[future.key] = task
-                futures.append(future)
+                same.setdefault(task.key, []).append(task)
+            futures = [client.submit(evaluate_task, group[0], retries=TASK_RETRIES,
+                                     key=f"interchange-sweep-{key}")
+                       for key, group in same.items()]
+            by_key = {future.key: same[key] for future, key in zip(futures, same, strict=True)}
             for future in as_completed(futures):
-                task = by_key[future.key]
+                group = by_key[future.key]
                 try:
                     row = future.result()
-                    cache.put(task.key, row)  # a row that failed in the model fails again
                 except Exception as exc:  # the task itself was lost (not cached: retried)
-                    row = _lost_row(task, exc)
-                rows[(task.point, task.engine)] = row
+                    row = None
+                    for task in group:
+                        rows[(task.point, task.engine)] = _lost_row(task, exc)
+                if row is not None:
+                    cache.put(group[0].key, row)  # a row that failed in the model fails again
+                    for task in group:
+                        rows[(task.point, task.engine)] = _as_row_of(row, task)
                 future.release()
                 if on_progress is not None:
                     on_progress(len(rows), total, time.perf_counter() - start)

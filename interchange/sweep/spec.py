@@ -172,8 +172,15 @@ def load_sweep_spec(path: str | Path) -> SweepSpec:
                                           sampling[key]))
     parameters = [_parameter(item, f"/parameter/{i}", method, problems)
                   for i, item in enumerate(data["parameter"])]
+    from interchange.sweep.table import IDENTITY_COLUMNS, OUTPUT_COLUMNS
+
+    reserved = {c.name for c in IDENTITY_COLUMNS} | {
+        c.name for cols in OUTPUT_COLUMNS.values() for c in cols}
     seen: dict[str, int] = {}
     for i, p in enumerate(parameters):
+        if p.name in reserved:
+            problems.append(Violation(f"/parameter/{i}/name", "is one of the table's own column "
+                                      "names; give the parameter another name", p.name))
         if p.name in seen:
             problems.append(Violation(f"/parameter/{i}/name", f"repeats /parameter/{seen[p.name]}"
                                       "'s column name; give each a distinct name", p.name))

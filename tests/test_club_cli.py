@@ -55,6 +55,22 @@ def test_static_json_contract(capsys):
         out["oracle"]["tip_displacement_mm"][1], rel=0.02)
 
 
+def test_static_newton_and_stepping_give_one_answer_and_absurd_loads_are_refused(capsys):
+    require_module("mujoco")
+    newton = _json(capsys, "static", EXAMPLE, "--backend", "mujoco", "--segments", "8",
+                   "--tip-force-n", "5,0,0")
+    stepped = _json(capsys, "static", EXAMPLE, "--backend", "mujoco", "--segments", "8",
+                    "--tip-force-n", "5,0,0", "--solve", "stepping")
+    assert newton["solve"] == "Newton on its forces and kinematics"
+    assert stepped["solve"] == "stepped to rest"
+    assert newton["tip_displacement_mm"][0] == pytest.approx(stepped["tip_displacement_mm"][0],
+                                                             rel=1e-9)
+    assert main(["static", EXAMPLE, "--tip-force-n", "1e300,0,0"]) == 2
+    err = capsys.readouterr().err
+    assert "--tip-force-n: a component of 1e+300 N is beyond 10000 N" in err
+    assert "Traceback" not in err
+
+
 def test_static_oracle_torque(capsys):
     out = _json(capsys, "static", EXAMPLE, "--tip-torque-nm", "0,0,0.1")
     assert out["backend"] is None

@@ -17,6 +17,12 @@ from interchange.errors import EngineLimitError, InterchangeError, UsageError
 from interchange.wire import canonical_json
 from interchange.wire.models.fitting_document import FittingDocument
 
+#: Largest tip load component ``interchange static`` takes: shaft deflection rigs load the tip
+#: with newtons to tens of newtons, so 1e4 N and 1e3 N·m leave room for any test and refuse
+#: loads that would only overflow the linear oracle (1e300 N did, with a traceback).
+MAX_TIP_FORCE_N = 1e4
+MAX_TIP_TORQUE_NM = 1e3
+
 __all__ = ["cmd_modal", "cmd_static", "cmd_backends"]
 
 
@@ -128,6 +134,12 @@ def cmd_static(args: argparse.Namespace) -> int:
     force = parse_xyz(args.tip_force_n, "--tip-force-n") if args.tip_force_n else np.zeros(3)
     torque = (parse_xyz(args.tip_torque_nm, "--tip-torque-nm") if args.tip_torque_nm
               else np.zeros(3))
+    for option, value, limit, unit in (("--tip-force-n", force, MAX_TIP_FORCE_N, "N"),
+                                       ("--tip-torque-nm", torque, MAX_TIP_TORQUE_NM, "N·m")):
+        if np.abs(value).max() > limit:
+            raise UsageError(f"{option}: a component of {np.abs(value).max():.6g} {unit} is "
+                             f"beyond {limit:g} {unit}; far beyond any shaft test, "
+                             "where the static answer would mean nothing")
     oracle = fe_static(doc, clamp, force, torque)
     oracle_deflection = oracle.deflection(doc.shaft.total_length_m, doc.metadata.handedness)
     data: dict[str, Any] = {"document": args.document, "clamp_mm": clamp * 1e3,

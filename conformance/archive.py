@@ -175,8 +175,8 @@ class ArchiveWriter:
         """One foxglove.FrameTransforms per sample: the head and each segment at that time.
 
         One message per sample, not one per frame: the MCAP writer's cost is per message, and
-        an archive's ~36 000 single transforms per engine made ``--archive`` cost 1.12× the
-        run (now 1.0x; docs/conformance.md, "Overhead"). The JSON is formatted here, floats as
+        an archive's ~36 000 single transforms per engine made ``--archive`` cost 1.10× the
+        plain run (now 1.06×; docs/conformance.md, "Overhead"). The JSON is formatted here, floats as
         ``repr`` (the shortest round-trip decimal, which is what JSON needs)."""
         names = ["head"] + [f"segment_{j + 1}" for j in range(rec.segment_positions.shape[1])]
         positions = np.concatenate([rec.position[:, None, :], rec.segment_positions],

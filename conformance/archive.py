@@ -176,8 +176,8 @@ class ArchiveWriter:
 
         One message per sample, not one per frame: the MCAP writer's cost is per message, and
         an archive's ~36 000 single transforms per engine made ``--archive`` cost 1.10× the
-        plain run (now 1.06×; docs/conformance.md, "Overhead"). The JSON is formatted here, floats as
-        ``repr`` (the shortest round-trip decimal, which is what JSON needs)."""
+        plain run (now 1.06×; docs/conformance.md, "Overhead"). The JSON is formatted here,
+        floats as ``repr`` (the shortest round-trip decimal, which is what JSON needs)."""
         names = ["head"] + [f"segment_{j + 1}" for j in range(rec.segment_positions.shape[1])]
         positions = np.concatenate([rec.position[:, None, :], rec.segment_positions],
                                    axis=1).tolist()  # Python floats: repr is the JSON number

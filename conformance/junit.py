@@ -48,23 +48,34 @@ def junit_xml(verdicts: list[Verdict]) -> bytes:
 def regression_junit_xml(comparison: RunComparison) -> bytes:
     """JUnit XML of ``interchange compare``: a suite 'verdicts' with one case per comparison
     (failing when it regressed), a suite 'drift' with one case per engine quantity (failing
-    when it moved beyond its regression budget) and a suite 'runs' whose one case fails when
-    NEW did not finish. Deterministic."""
+    when it moved beyond its regression budget) and a suite 'runs' with a case that fails when
+    NEW did not finish and one per run of BASE that NEW lacks (failing unless removals are
+    allowed). Deterministic."""
     verdicts = comparison.verdicts
     drifts = comparison.drifts
+    removed = comparison.runs_removed
+    removals_failing = 0 if comparison.removals_allowed else len(removed)
+    run_failures = len(comparison.incomplete) + removals_failing
     failures = sum(c.regression for c in verdicts) + sum(not d.passed for d in drifts) \
-        + len(comparison.incomplete)
+        + run_failures
     suites = ET.Element("testsuites", name="interchange compare",
-                        tests=str(len(verdicts) + len(drifts) + 1), failures=str(failures),
-                        errors="0", time="0")
-    suite = ET.SubElement(suites, "testsuite", name="runs", tests="1",
-                          failures=str(len(comparison.incomplete)), errors="0", skipped="0",
-                          time="0")
+                        tests=str(len(verdicts) + len(drifts) + 1 + len(removed)),
+                        failures=str(failures), errors="0", time="0")
+    suite = ET.SubElement(suites, "testsuite", name="runs", tests=str(1 + len(removed)),
+                          failures=str(run_failures), errors="0", skipped="0", time="0")
     case = ET.SubElement(suite, "testcase", classname="interchange.compare.runs",
                          name="NEW finished", time="0")
     if comparison.incomplete:
         ET.SubElement(case, "failure", type="incomplete",
                       message=comparison.incomplete[0]).text = comparison.incomplete[0]
+    for run in removed:
+        case = ET.SubElement(suite, "testcase", classname="interchange.compare.runs",
+                             name=f"{run} still run", time="0")
+        if comparison.removals_allowed:
+            ET.SubElement(case, "system-out").text = "removed (expected: --allow-removed)"
+        else:
+            message = f"{run}: BASE finished it and NEW does not hold it"
+            ET.SubElement(case, "failure", type="removed", message=message).text = message
     suite = ET.SubElement(suites, "testsuite", name="verdicts", tests=str(len(verdicts)),
                           failures=str(sum(c.regression for c in verdicts)), errors="0",
                           skipped="0", time="0")

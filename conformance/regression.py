@@ -15,9 +15,12 @@ documents — are matched by scenario, backend and quantity, and three things ar
    regression, even when both runs are within their conformance budgets: an engine upgrade that
    shifts a frequency by half its tolerance is news.
 
-New, removed and skipped runs are listed; runs and comparisons that disappear are reported but
-are not regressions (the conformance run itself says what it covers). A NEW run that did not
-finish is a regression. The comparison is a pure function of the two records.
+New, removed and skipped runs are listed. A run that BASE finished and that NEW lacks, or
+that failed in NEW (a ``(run)`` verdict: a blow-up, an engine error, a worker that died), is a
+regression, unless removals are declared expected (``allow_removed``: then a run that is missing
+is only reported; one that failed still is a regression). Comparisons that disappear from a run
+both hold are reported, not judged. A NEW run that did not finish is a regression. The
+comparison is a pure function of the two records.
 """
 
 from __future__ import annotations
@@ -218,13 +221,21 @@ class RunComparison:
     verdicts: list[VerdictChange]
     drifts: list[Drift]
     incomplete: list[str] = field(default_factory=list)
+    #: Runs BASE finished that NEW lacks are expected (only reported, not regressions).
+    removals_allowed: bool = False
 
     @property
     def regressions(self) -> list[str]:
         """One line per regression, for the report's summary and the exit status."""
         lines = list(self.incomplete)
+        if not self.removals_allowed:
+            lines += [f"{run}: BASE finished it and NEW does not hold it (a removal; "
+                      "--allow-removed if it is expected)" for run in self.runs_removed]
         for c in self.verdicts:
-            if c.regression:
+            if c.regression and c.key[3] == "(run)":
+                lines.append(f"{'/'.join(c.key[:2])}: the run failed in NEW: "
+                             f"{(c.new or {}).get('reason', '')}")
+            elif c.regression:
                 lines.append(f"{'/'.join(c.key[:2])} vs {c.key[2]}: {c.key[3]} {c.status}")
         for d in self.drifts:
             if not d.passed:
@@ -238,6 +249,7 @@ class RunComparison:
     def to_json(self) -> dict[str, Any]:
         return {"base": self.base, "new": self.new, "regression_budgets": self.budgets,
                 "regressed": self.regressed, "regressions": self.regressions,
+                "removals_allowed": self.removals_allowed,
                 "input_changes": [c.to_json() for c in self.inputs],
                 "runs": {"new": self.runs_new, "removed": self.runs_removed,
                          "skipped": self.skipped},
@@ -355,10 +367,11 @@ def _drifts(base: RunRecord, new: RunRecord, budgets: RegressionBudgets) -> list
     return drifts
 
 
-def compare_runs(base: RunRecord, new: RunRecord,
-                 budgets: RegressionBudgets | None = None) -> RunComparison:
+def compare_runs(base: RunRecord, new: RunRecord, budgets: RegressionBudgets | None = None,
+                 allow_removed: bool = False) -> RunComparison:
     """What moved from ``base`` to ``new`` (trajectories are compared when both records hold
-    them), judged against ``budgets`` (default: the bundled regression budgets)."""
+    them), judged against ``budgets`` (default: the bundled regression budgets).
+    ``allow_removed``: runs of ``base`` that ``new`` lacks are expected (module docstring)."""
     budgets = budgets or load_regression_budgets()
     base_runs, new_runs = base.runs, new.runs
     incomplete = [] if new.complete else [f"NEW did not finish: {new.reason or 'incomplete'}"]
@@ -366,4 +379,4 @@ def compare_runs(base: RunRecord, new: RunRecord,
         base.source, new.source, budgets.source, _input_changes(base, new),
         [r for r in new_runs if r not in base_runs], [r for r in base_runs if r not in new_runs],
         {"base": base.skipped, "new": new.skipped}, _verdict_changes(base, new),
-        _drifts(base, new, budgets), incomplete)
+        _drifts(base, new, budgets), incomplete, allow_removed)

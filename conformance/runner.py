@@ -44,6 +44,7 @@ from interchange.counterfactual.forward import forward_counterfactual
 from interchange.errors import AnalysisError, InterchangeError
 from interchange.oracles import club_answers as oracles
 from interchange.oracles.momentum import held_torque_ramp_momentum
+from interchange.processes import sigint_deferred
 from interchange.spatial import RigidTransform
 from interchange.swing.delivery import face_normal_in_world
 from interchange.swing.rig import swing_club_model, swing_tree
@@ -496,50 +497,84 @@ class SuiteRun:
 def run_suite(scenarios: list[Scenario], backends: list[str], budgets: Budgets, *,
               segment_poses: bool = False, defects: dict[str, Defect] | None = None,
               on_start: Callable[[Scenario, str], None] | None = None,
-              on_output: Callable[[Scenario, RunOutput], None] | None = None,
-              on_verdicts: Callable[[list[Verdict]], None] | None = None,
+              on_output: Callable[[Scenario, RunOutput, list[int]], None] | None = None,
+              on_verdicts: Callable[[list[Verdict], list[int], str], None] | None = None,
               jobs: int = 1) -> SuiteRun:
     """Every scenario on every backend, judged. ``defects`` plants a defect in the backends it
     names. A run that raises becomes a failed ``(run)`` verdict with the message; only
     ``KeyboardInterrupt`` (and other non-``Exception`` signals) propagate. ``jobs`` > 1 runs
-    them in that many worker processes (:mod:`interchange.conformance.parallel`); the results,
-    the callbacks and their order are the same as with one job. ``on_start`` is called as each
-    run's result is awaited, in plan order."""
+    them in that many worker processes (:mod:`interchange.conformance.parallel`).
+
+    The callbacks stream the work as it finishes, each with its canonical ``position`` (a list
+    of integers; sorting by it gives the plan's order): ``on_output(scenario, output,
+    position)`` for each finished run, ``on_verdicts(verdicts, position, scenario_name)`` for
+    a failed run's verdict and for a scenario's comparisons once all its runs are in.
+    ``on_start(scenario, backend)`` is called as each run finishes. The returned verdicts and
+    outputs are in the plan's order whatever ``jobs``. On ``KeyboardInterrupt`` the runs that
+    had finished are still passed to the callbacks before it propagates."""
     from interchange.conformance.parallel import RunPool, one_blas_thread
 
     suite = SuiteRun()
     defects = defects or {}
-    ran: dict[int, int] = {}
+    wanted: dict[int, list[str]] = {}
+    for index, scenario in enumerate(scenarios):
+        wanted[index] = []
+        for name in backends:
+            if scenario.procedure in get_backend(name).capabilities:
+                wanted[index].append(name)
+            else:
+                suite.skipped.append(f"{scenario.name} skipped on {name}: the backend does "
+                                     f"not declare the {scenario.procedure!r} capability")
+    got: dict[tuple[int, str], RunOutput | Verdict] = {}
+    judged: dict[int, list[Verdict]] = {}
+
+    def take(key: tuple[int, str], out: RunOutput | Verdict) -> None:
+        with sigint_deferred():  # a block reaches the archive whole, or not at all
+            _take(key, out)
+
+    def _take(key: tuple[int, str], out: RunOutput | Verdict) -> None:
+        index, name = key
+        scenario = scenarios[index]
+        got[key] = out
+        if on_start is not None:
+            on_start(scenario, name)
+        position = [index, backends.index(name)]
+        if isinstance(out, Verdict):
+            if on_verdicts is not None:
+                on_verdicts([out], position, scenario.name)
+        elif on_output is not None:
+            on_output(scenario, out, position)
+        if all((index, n) in got for n in wanted[index]):
+            outputs = [got[(index, n)] for n in wanted[index]]
+            judged[index] = compare(scenario, [o for o in outputs if isinstance(o, RunOutput)],
+                                    budgets)
+            if on_verdicts is not None:
+                on_verdicts(judged[index], [index, len(backends)], scenario.name)
+
     with one_blas_thread(), RunPool(jobs, segment_poses) as pool:
         for index, scenario in enumerate(scenarios):
-            ran[index] = 0
-            for name in backends:
-                if scenario.procedure in get_backend(name).capabilities:
-                    ran[index] += 1
-                    pool.submit(index, scenario, name, defects.get(name))
-        for index, scenario in enumerate(scenarios):
-            outputs = []
-            for name in backends:
-                if on_start is not None:
-                    on_start(scenario, name)
-                if scenario.procedure not in get_backend(name).capabilities:
-                    suite.skipped.append(f"{scenario.name} skipped on {name}: the backend does "
-                                         f"not declare the {scenario.procedure!r} capability")
-                    continue
-                out = pool.result(index, name)
-                if isinstance(out, Verdict):
-                    suite.verdicts.append(out)
-                    continue
-                outputs.append(out)
-                suite.outputs.append(out)
-                if on_output is not None:
-                    on_output(scenario, out)
-            if not ran[index]:  # nothing passes by omission
-                suite.verdicts.append(Verdict.failed_run(
-                    scenario.name, "-", f"no backend of this run declares the "
-                                        f"{scenario.procedure!r} capability"))
-            found = compare(scenario, outputs, budgets)
-            suite.verdicts.extend(found)
+            for name in wanted[index]:
+                pool.submit(index, scenario, name, defects.get(name))
+        for index in [i for i in wanted if not wanted[i]]:  # nothing passes by omission
+            scenario = scenarios[index]
+            judged[index] = [Verdict.failed_run(
+                scenario.name, "-", f"no backend of this run declares the "
+                                    f"{scenario.procedure!r} capability")]
             if on_verdicts is not None:
-                on_verdicts(found)
+                on_verdicts(judged[index], [index, len(backends)], scenario.name)
+        try:
+            for key, out in pool.finished():
+                take(key, out)
+        except KeyboardInterrupt:
+            for key, out in pool.finished_now():
+                take(key, out)
+            raise
+    for index in range(len(scenarios)):
+        for name in wanted[index]:
+            out = got[(index, name)]
+            if isinstance(out, Verdict):
+                suite.verdicts.append(out)
+            else:
+                suite.outputs.append(out)
+        suite.verdicts.extend(judged[index])
     return suite

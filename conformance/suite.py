@@ -31,6 +31,7 @@ from interchange.conformance.defects import Defect, get_defect
 from interchange.conformance.runner import RunOutput, Verdict, run_suite
 from interchange.conformance.scenario import Scenario, default_scenarios
 from interchange.errors import UsageError
+from interchange.processes import sigint_deferred
 
 __all__ = ["SuitePlan", "SuiteResult", "plan_suite", "run_planned", "run_conformance"]
 
@@ -181,7 +182,8 @@ def run_planned(plan: SuitePlan, *, archive_path: str | Path | None = None,
         suite = run_suite(plan.scenarios, plan.backends, plan.budgets,
                           segment_poses=archive is not None, defects=plan.defects,
                           on_start=on_start,
-                          on_output=(lambda sc, out: archive.add_output(sc, out, plan.backends))
+                          on_output=(lambda sc, out, at: archive.add_output(sc, out,
+                                                                            plan.backends, at))
                           if archive is not None else None,
                           on_verdicts=archive.add_verdicts if archive is not None else None,
                           jobs=jobs)
@@ -193,7 +195,8 @@ def run_planned(plan: SuitePlan, *, archive_path: str | Path | None = None,
         raise
     finally:
         if archive is not None:
-            archive.close(complete, reason, skipped + (suite.skipped if suite else []))
+            with sigint_deferred():  # a second Ctrl-C waits until the archive is whole
+                archive.close(complete, reason, skipped + (suite.skipped if suite else []))
     finished = list(archive.finished) if archive is not None else []
     if suite is None:
         return SuiteResult(plan, [], [], [], [], complete=False, stopped_because=reason,

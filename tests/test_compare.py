@@ -145,17 +145,55 @@ def test_a_planted_defect_is_a_regressed_verdict_in_text_json_and_junit(runs, tm
     assert "REGRESSED" in text and "REGRESSION:" in text
 
 
-def test_new_and_removed_runs_are_listed_not_failed(runs, tmp_path):
-    """A run that only NEW has is new; one only BASE has is removed; neither is a regression
-    when what remains agrees."""
+def test_a_removed_run_is_a_regression_unless_expected(runs, tmp_path, capsys):
+    """A run that only NEW has is new (not a regression); one that only BASE has is a removal,
+    a regression unless --allow-removed says it is expected."""
     _tmp, made = runs
     only_modes = small_run(tmp_path, "modes", "a" * 40, ["modes"])[0]
     result = compare_runs(read_run(made["base"]), read_run(only_modes))
     assert result.runs_removed == ["driven_torque/mujoco"] and result.runs_new == []
-    assert not result.regressed
+    assert result.regressions == ["driven_torque/mujoco: BASE finished it and NEW does not "
+                                  "hold it (a removal; --allow-removed if it is expected)"]
     assert {c.status for c in result.verdicts if c.key[0] == "driven_torque"} == {"removed"}
+    allowed = compare_runs(read_run(made["base"]), read_run(only_modes), allow_removed=True)
+    assert not allowed.regressed and allowed.runs_removed == ["driven_torque/mujoco"]
     back = compare_runs(read_run(only_modes), read_run(made["base"]))
     assert back.runs_new == ["driven_torque/mujoco"] and not back.regressed
+    junit = tmp_path / "removed.xml"
+    assert main(["compare", str(made["base"]), str(only_modes), "--junit", str(junit)]) == 1
+    assert "removed runs (a regression): driven_torque/mujoco" in capsys.readouterr().out
+    root = ET.fromstring(junit.read_bytes())
+    runs_suite = next(s for s in root if s.get("name") == "runs")
+    assert runs_suite.get("failures") == "1" and len(runs_suite) == 2
+    assert main(["compare", str(made["base"]), str(only_modes), "--allow-removed"]) == 0
+    assert "removed runs (expected: --allow-removed)" in capsys.readouterr().out
+
+
+def test_a_run_that_failed_in_new_is_a_regression_and_is_archived(runs, tmp_path, capsys):
+    """Every run of NEW failed (an engine that raises on every run): their '(run)' verdicts are
+    in the archive, the runs are not 'removed', and compare says each one failed, exit 1
+    (--allow-removed changes nothing: a failure is never expected)."""
+    from interchange.conformance.defects import Defect
+    from interchange.conformance.suite import plan_suite, run_planned
+    from interchange.errors import SimulationError
+
+    def raises(_model):
+        raise SimulationError("planted: this engine raises")
+
+    _tmp, made = runs
+    plan = plan_suite(["mujoco"], scenarios=["modes", "driven_torque"])
+    plan.defects = {"mujoco": Defect("always_raises", "every run raises", (), model=raises)}
+    broken = tmp_path / "broken.mcap"
+    assert not run_planned(plan, archive_path=broken, revision="a" * 40).passed
+    record = read_run(broken)
+    assert {v["quantity"] for v in record.verdicts if not v["pass"]} >= {"(run)"}
+    assert sorted(record.runs) == ["driven_torque/mujoco", "modes/mujoco"]
+    result = compare_runs(read_run(made["base"]), record, allow_removed=True)
+    assert result.runs_removed == []
+    failed = [line for line in result.regressions if "the run failed in NEW" in line]
+    assert len(failed) == 2 and all("planted: this engine raises" in line for line in failed)
+    assert main(["compare", str(made["base"]), str(broken), "--allow-removed"]) == 1
+    assert "REGRESSION" in capsys.readouterr().out
 
 
 def test_an_incomplete_new_run_is_a_regression(runs, tmp_path):
@@ -274,13 +312,16 @@ def test_unreadable_archives_exit_2_naming_the_file(runs, tmp_path, capsys, cont
     assert "no such archive" in capsys.readouterr().err
 
 
-def test_a_truncated_archive_exits_2(runs, tmp_path, capsys):
+def test_a_truncated_archive_is_a_run_that_did_not_finish(runs, tmp_path, capsys):
+    """An archive cut short (a journal left by a killed run, a partial copy) is read up to the
+    cut: as NEW it is a run that did not finish, a regression (exit 1) naming the file."""
     _tmp, made = runs
     data = made["base"].read_bytes()
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(data[: len(data) // 2])
-    assert main(["compare", str(made["base"]), str(cut)]) == 2
-    assert str(cut) in capsys.readouterr().err
+    assert main(["compare", str(made["base"]), str(cut)]) == 1
+    out = capsys.readouterr().out
+    assert "NEW did not finish: not finished" in out and str(cut) in out
 
 
 def test_a_trajectory_only_archive_is_not_a_conformance_run(runs, tmp_path, capsys):
@@ -310,7 +351,7 @@ def test_an_archived_message_that_breaks_its_schema_is_named(runs, tmp_path, cap
     from interchange.conformance.archive import ArchiveWriter
     path = tmp_path / "odd.mcap"
     writer = ArchiveWriter(path, "a" * 40)
-    writer._message("/conformance/comparisons", "comparison", 0.0, {"scenario": "modes"})
+    writer.add_message("/conformance/comparisons", "comparison", 0.0, {"scenario": "modes"})
     writer.close(True)
     assert main(["compare", str(runs[1]["base"]), str(path)]) == 2
     err = capsys.readouterr().err

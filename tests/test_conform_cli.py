@@ -267,16 +267,43 @@ def test_damaged_archives_are_refused_cleanly(tmp_path, capsys, content, fragmen
         assert fragment in err and str(path) in err and "Traceback" not in err
 
 
-def test_a_truncated_archive_is_refused_cleanly(mujoco_run, tmp_path, capsys):
+def test_a_truncated_archive_gives_its_whole_runs_and_says_it_is_cut(mujoco_run, tmp_path,
+                                                                      capsys):
+    """An archive cut short anywhere (a partial download, a full disk) is read up to the cut:
+    the runs whose blocks are whole are there, the rest is reported missing, and the status
+    says the file is not finished; never a traceback."""
     _, _, archive, _ = mujoco_run
     data = archive.read_bytes()
-    for cut in (len(data) // 2, len(data) - 40, 100):
+    assert main(["archive", "info", str(archive), "--format", "json"]) == 0
+    runs = json.loads(capsys.readouterr().out)["finished"]
+    for cut in (len(data) * 9 // 10, len(data) - 40, 100):
         path = tmp_path / f"cut{cut}.mcap"
         path.write_bytes(data[:cut])
-        assert main(["archive", "export", str(path), "--scenario", "free_vibration",
-                     "--backend", "mujoco"]) == 1
+        assert main(["archive", "info", str(path), "--format", "json"]) == 0
+        info = json.loads(capsys.readouterr().out)
+        assert info["file_finished"] is False
+        if cut == len(data) - 40:  # within the index after the data: every run is there
+            assert info["complete"] is True and info["finished"] == runs
+            continue
+        assert info["complete"] is False and "not finished" in info["reason"]
+        assert info["finished"] == runs[:len(info["finished"])]  # a prefix of the whole
+        if cut == 100:
+            assert info["finished"] == []
+        missing = next(r for r in runs if r not in info["finished"])
+        scenario, backend = missing.split("/")
+        assert main(["archive", "export", str(path), "--scenario", scenario,
+                     "--backend", backend]) == 1
         err = capsys.readouterr().err
-        assert "not a readable MCAP archive" in err and "Traceback" not in err
+        assert "no trajectory" in err and "not complete" in err and "Traceback" not in err
+    half = tmp_path / f"cut{len(data) * 9 // 10}.mcap"
+    assert main(["archive", "info", str(half), "--format", "json"]) == 0
+    kept = [t.split("/")[2:4] for t in json.loads(capsys.readouterr().out)["topics"]
+            if t.endswith("/trajectory")]
+    assert kept  # the first 90 % holds whole runs with their trajectories
+    for scenario, backend in kept:
+        assert main(["archive", "export", str(half), "--scenario", scenario,
+                     "--backend", backend]) == 0
+        assert json.loads(capsys.readouterr().out)["trajectory_samples"]
     assert main(["archive", "info", str(tmp_path)]) == 1  # a directory
     assert "no such archive" in capsys.readouterr().err
 

@@ -287,8 +287,8 @@ def test_archive_with_several_runs(work, plain_json, capsys):
     path = work / "several.mcap"
     writer = ArchiveWriter(path)
     for scenario, backend in (("free_vibration", "drake"), ("free_vibration", "mujoco")):
-        writer._message(f"/conformance/{scenario}/{backend}/trajectory", "trajectory", 0.0, doc)
-        writer._message(f"/conformance/{scenario}/{backend}/result", "result", 0.0, {})
+        writer.add_message(f"/conformance/{scenario}/{backend}/trajectory", "trajectory", 0.0, doc)
+        writer.add_message(f"/conformance/{scenario}/{backend}/result", "result", 0.0, {})
     writer.close(complete=True)
     out = work / "several.json"
     code, _, err = _run(capsys, "convert", str(path), "-o", str(out))

@@ -9,7 +9,7 @@ import sys
 from interchange.cli.options import check_output_path, write_output
 from interchange.wire import canonical_json
 
-__all__ = ["cmd_conform", "cmd_archive_info", "cmd_archive_export"]
+__all__ = ["cmd_conform", "cmd_archive_info", "cmd_archive_export", "cmd_archive_recover"]
 
 
 class _Progress:
@@ -22,8 +22,8 @@ class _Progress:
     def show(self, scenario, backend: str) -> None:
         self.done += 1
         if self.enabled:
-            sys.stderr.write(f"\r\033[K  [{self.done}/{self.total}] {scenario.name} on "
-                             f"{backend} …")
+            sys.stderr.write(f"\r\033[K  [{self.done}/{self.total}] finished {scenario.name} on "
+                             f"{backend}")
             sys.stderr.flush()
 
     def clear(self) -> None:
@@ -94,6 +94,7 @@ def _usage_table(uses, max_factor: float) -> str:
 
 
 def cmd_conform(args: argparse.Namespace) -> int:
+    from interchange.backends.base import get_backend
     from interchange.conformance.parallel import default_jobs
     from interchange.conformance.suite import run_planned
 
@@ -105,7 +106,8 @@ def cmd_conform(args: argparse.Namespace) -> int:
     for backend, defect in plan.defects.items():
         print(f"interchange: planted defect {defect.name} in {backend}: {defect.summary} "
               "(this run is meant to fail)", file=sys.stderr)
-    progress = _Progress(len(plan.scenarios) * len(plan.backends))
+    progress = _Progress(sum(s.procedure in get_backend(b).capabilities
+                             for s in plan.scenarios for b in plan.backends))
     try:
         result = run_planned(plan, archive_path=args.archive, junit_path=args.junit,
                              timings_path=args.timings, on_start=progress.show,
@@ -113,11 +115,9 @@ def cmd_conform(args: argparse.Namespace) -> int:
     finally:
         progress.clear()
     if not result.complete:
-        if result.archive:
-            print(f"interchange: {result.stopped_because}; {result.archive} is a readable "
-                  f"archive of what finished: {', '.join(result.archived_runs) or 'nothing'}",
-                  file=sys.stderr)
-        print(f"interchange: {result.stopped_because}", file=sys.stderr)
+        kept = (f"; {result.archive} is a readable archive of what finished: "
+                f"{', '.join(result.archived_runs) or 'nothing'}" if result.archive else "")
+        print(f"interchange: {result.stopped_because}{kept}", file=sys.stderr)
         return 130
     if args.format == "json":
         sys.stdout.write(canonical_json.dumps(result.to_json()))
@@ -140,6 +140,9 @@ def cmd_archive_info(args: argparse.Namespace) -> int:
         sys.stdout.write(canonical_json.dumps(info))
         return 0
     status = "complete" if info["complete"] else f"INCOMPLETE ({info['reason']})"
+    if info["complete"] and not info["file_finished"]:
+        status += (" but the file is cut short after its data (its index is missing: "
+                   f"'interchange archive recover {info['file']} -o OUT.mcap' rewrites it)")
     meta = info["metadata"]
     print(f"{info['file']}: {status}; written by {info['library']}")
     print(f"  interchange {meta.get('interchange', {}).get('version')} at git "
@@ -161,4 +164,30 @@ def cmd_archive_export(args: argparse.Namespace) -> int:
 
     data = export_trajectory(args.archive, args.scenario, args.backend)
     write_output(data, args.output)
+    return 0
+
+
+def cmd_archive_recover(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from interchange.conformance.archive import recover_archive
+    from interchange.errors import UsageError
+
+    journal = Path(args.journal)
+    output = Path(args.output) if args.output else (
+        journal.with_suffix("") if journal.suffix == ".partial" else None)
+    if output is None:
+        raise UsageError(f"{journal}: not a journal's name (NAME.partial); give -o OUT.mcap")
+    check_output_path(str(output), "-o")
+    if output.exists() and not args.force:
+        raise UsageError(f"{output} exists; --force replaces it, or give -o OUT.mcap")
+    found = recover_archive(journal, output)
+    if args.format == "json":
+        sys.stdout.write(canonical_json.dumps(found))
+        return 0
+    state = "complete" if found["complete"] else "not complete"
+    print(f"{found['archive']}: recovered from {found['journal']} ({state}): "
+          f"{found['blocks']} block(s), runs finished: {', '.join(found['runs']) or 'none'}"
+          + (f"; the journal ends in a damaged record ({found['stopped']})"
+             if found["stopped"] and not found["stopped"].startswith("EndOfFile") else ""))
     return 0

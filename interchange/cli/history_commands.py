@@ -34,7 +34,9 @@ def _compare_text(result) -> str:
     lines += [f"  {c['what']}: {c['base']} -> {c['new']}" for c in data["input_changes"]] \
         or ["  nothing (same revision, documents, engines and settings)"]
     runs = data["runs"]
-    for label, items in (("new runs", runs["new"]), ("removed runs", runs["removed"]),
+    removed = "removed runs" + (" (expected: --allow-removed)" if result.removals_allowed
+                                else " (a regression)")
+    for label, items in (("new runs", runs["new"]), (removed, runs["removed"]),
                          ("skipped in BASE", runs["skipped"]["base"]),
                          ("skipped in NEW", runs["skipped"]["new"])):
         if items:
@@ -87,7 +89,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         raise
     except InterchangeError as exc:
         raise UsageError(f"cannot compare: {exc}") from None
-    result = compare_runs(base, new, budgets)
+    result = compare_runs(base, new, budgets, allow_removed=args.allow_removed)
     if args.junit:
         atomic_write_bytes(args.junit, regression_junit_xml(result))
     if args.format == "json":

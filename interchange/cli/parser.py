@@ -391,6 +391,10 @@ def _add_history_commands(sub) -> None:
     p.add_argument("--budgets", metavar="FILE",
                    help="regression budgets TOML (default: the bundled one)")
     p.add_argument("--junit", metavar="FILE", help="write JUnit XML of the comparison")
+    p.add_argument("--allow-removed", action="store_true",
+                   help="runs of BASE that NEW does not hold are expected (a narrower run, a "
+                        "dropped engine): reported, not a regression. A run that failed in "
+                        "NEW is a regression either way")
     _add_format(p)
     p.set_defaults(handler=history_commands.cmd_compare)
 
@@ -665,6 +669,20 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--backend", required=True)
     q.add_argument("-o", "--output", metavar="FILE", help="output file (default: stdout)")
     q.set_defaults(handler=conform_commands.cmd_archive_export)
+    q = archive_sub.add_parser(
+        "recover", help="write the archive of what a killed run finished, from its journal",
+        description="While conform runs, every finished run is streamed to NAME.partial beside "
+                    "the archive it is writing; a run that is killed (kill -9, a crash) leaves "
+                    "it. This writes the archive of the runs it holds (status: not complete) "
+                    "to NAME (or -o). The journal is kept; delete it once the archive is "
+                    "checked. 'archive info' and 'archive export' read a journal as it is.")
+    q.add_argument("journal", metavar="RUN.mcap.partial")
+    q.add_argument("-o", "--output", metavar="OUT.mcap",
+                   help="where to write the archive (default: the journal's name without "
+                        ".partial)")
+    q.add_argument("--force", action="store_true", help="replace OUT.mcap if it exists")
+    _add_format(q)
+    q.set_defaults(handler=conform_commands.cmd_archive_recover)
 
     _add_export_command(sub)
     _add_convert_command(sub)

@@ -1,0 +1,94 @@
+"""Worker processes that stop when the command stops: Ctrl-C, a killed parent, cleanup in peace.
+
+A terminal sends Ctrl-C (SIGINT) to its whole foreground process group: the command *and* every
+worker it started. Left alone, each worker would raise ``KeyboardInterrupt`` wherever it was —
+inside an engine, or while it starts up — print its own traceback and die in a state the parent
+then has to untangle, while the parent waits for runs that will never be used. So here:
+
+* workers are started with SIGINT **blocked** (:func:`sigint_blocked` around their creation: a
+  child inherits the signal mask across ``exec``, so there is no window while it imports), and
+  ignore it once running (:func:`worker_hygiene`, for a pool's initializer). Only the command
+  sees Ctrl-C; it then stops its workers itself (:func:`terminate_pool`), at once, instead of
+  waiting for the runs in flight.
+* a worker dies with its parent (Linux's ``PR_SET_PDEATHSIG``): a command killed with
+  ``kill -9`` leaves no worker computing for nobody.
+* cleanup after a Ctrl-C (finishing an archive, stopping a cluster) runs with further SIGINTs
+  held back (:func:`sigint_deferred`) and re-raised once it is done, so a second Ctrl-C cannot
+  leave a half-finished file or a traceback.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import signal
+import threading
+from collections.abc import Iterator
+from typing import Any
+
+__all__ = ["sigint_blocked", "sigint_deferred", "worker_hygiene", "terminate_pool"]
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _main_thread() -> bool:
+    return threading.current_thread() is threading.main_thread()
+
+
+@contextlib.contextmanager
+def sigint_blocked() -> Iterator[None]:
+    """SIGINT blocked in this thread while the block runs: processes started inside inherit the
+    blocked mask (a pending Ctrl-C is delivered here when the block ends)."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+@contextlib.contextmanager
+def sigint_deferred() -> Iterator[None]:
+    """Ctrl-C held back while the block runs (main thread only), then raised as
+    ``KeyboardInterrupt`` if it came."""
+    if not _main_thread():
+        yield
+        return
+    received: list[Any] = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: received.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if received:
+        raise KeyboardInterrupt
+
+
+def worker_hygiene() -> None:
+    """For a worker process's start: ignore SIGINT (the parent handles Ctrl-C) and, on Linux,
+    be killed when the parent dies."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+    except (OSError, AttributeError):  # not Linux: the worker outlives a killed parent
+        pass
+
+
+def terminate_pool(executor: Any) -> None:
+    """Stop a ``concurrent.futures.ProcessPoolExecutor`` now: its workers killed, whatever they
+    were running, and nothing more started."""
+    terminate = getattr(executor, "terminate_workers", None)  # Python 3.14 and newer
+    if terminate is not None:
+        terminate()
+        return
+    processes = list((getattr(executor, "_processes", None) or {}).values())
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.kill()
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.join(timeout=2.0)

@@ -358,8 +358,25 @@ def _add_sweep_command(sub) -> None:
                                    "or the spec cannot be read, 2 on a usage error.")
     p.add_argument("spec", metavar="SPEC", help="the sweep spec (.toml or .json)")
     p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="a running Dask scheduler, tcp://host:port (default: a LocalCluster "
-                        "on this machine); the project's code is uploaded to its workers")
+                   help="a running Dask scheduler: tls://host:port, or tcp://host:port on this "
+                        "machine (127.0.0.0/8, ::1, localhost) or with --insecure (default: a "
+                        "LocalCluster on this machine); the project's code is uploaded to its "
+                        "workers")
+    p.add_argument("--tls-ca-file", metavar="CA.pem",
+                   help="tls:// scheduler: the CA certificate(s) that signed the scheduler's "
+                        "certificate (PEM; default: distributed.comm.tls.ca-file in the Dask "
+                        "configuration)")
+    p.add_argument("--tls-cert", metavar="CERT.pem",
+                   help="tls:// scheduler: this client's certificate, signed by a CA the "
+                        "scheduler trusts (PEM, may hold the key too; default: "
+                        "distributed.comm.tls.client.cert and .key in the Dask configuration)")
+    p.add_argument("--tls-key", metavar="KEY.pem",
+                   help="the unencrypted private key of --tls-cert (PEM; default: the key in "
+                        "--tls-cert)")
+    p.add_argument("--insecure", action="store_true",
+                   help="allow plain tcp:// to a scheduler that is not on this machine, for a "
+                        "network you trust: anyone who can reach its port can run code on the "
+                        "workers")
     p.add_argument("--workers", metavar="N", type=_positive_int,
                    help="worker processes of the local cluster (default: the number of cores)")
     p.add_argument("-o", "--output", metavar="results.parquet|csv",

@@ -57,6 +57,7 @@ def _text(rows, columns) -> str:
 def cmd_sweep(args: argparse.Namespace) -> int:
     from interchange.sweep.archive import write_sweep_archive
     from interchange.sweep.run import run_sweep
+    from interchange.sweep.security import TlsFiles, scheduler_connection
     from interchange.sweep.spec import load_sweep_spec
     from interchange.sweep.table import TABLE_SUFFIXES, columns_for, table_json, write_table
 
@@ -68,12 +69,16 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         check_output_path(args.archive, "--archive")
     if args.no_cache and args.cache:
         raise UsageError("--cache and --no-cache contradict each other")
+    connection = scheduler_connection(args.scheduler, insecure=args.insecure,
+                                      tls=TlsFiles(args.tls_ca_file, args.tls_cert, args.tls_key))
+    if connection is not None and connection.warning:
+        print(f"interchange: warning: {connection.warning}", file=sys.stderr)
     spec = load_sweep_spec(args.spec)
     cache = (None if args.no_cache else args.cache
              or (f"{args.output}.cache" if args.output else None))
     bar = _Bar()
     try:
-        result = run_sweep(spec, scheduler=args.scheduler, workers=args.workers,
+        result = run_sweep(spec, scheduler=connection, workers=args.workers,
                            cache_dir=cache, on_progress=bar.show)
     finally:
         bar.clear()

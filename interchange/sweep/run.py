@@ -1,5 +1,7 @@
 """Running a sweep on Dask distributed: a ``LocalCluster`` of worker processes on this machine by
-default, or an existing scheduler (``tcp://host:port``) for a real cluster.
+default, or an existing scheduler for a real cluster: ``tls://host:port`` with certificates, or
+plain ``tcp://`` to this machine only unless told otherwise (:mod:`interchange.sweep.security`:
+a scheduler runs whatever it is sent).
 
 Each point × engine is one Dask task (:func:`interchange.sweep.evaluate.evaluate_task`) whose
 key is its inputs' SHA-256, submitted with retries; a worker that dies has its tasks rerun
@@ -26,9 +28,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from interchange.errors import InterchangeError, UsageError
+from interchange.errors import UsageError
 from interchange.sweep.cache import ResultCache
 from interchange.sweep.evaluate import Task, engine_versions, evaluate_task, task_key
+from interchange.sweep.security import (
+    SchedulerConnection,
+    TlsFiles,
+    connection_error,
+    scheduler_connection,
+)
 from interchange.sweep.spec import SweepSpec, point_labels, sweep_points
 from interchange.sweep.table import columns_for
 
@@ -84,21 +92,20 @@ def package_zip() -> bytes:
     return out.getvalue()
 
 
-def _connect(scheduler: str | None, workers: int | None):
+def _connect(connection: SchedulerConnection | None, workers: int | None):
     try:
         from distributed import Client, LocalCluster
     except ImportError:
         raise UsageError('interchange sweep runs on Dask distributed: pip install '
                          '"interchange-golf[scale]"') from None
-    if scheduler is not None:
+    if connection is not None:
         if workers is not None:
             raise UsageError("--workers sizes the local cluster; with --scheduler the cluster "
                              "has the workers it has")
         try:
-            client = Client(scheduler, timeout="10s")
+            client = Client(connection.address, timeout="10s", security=connection.security)
         except (OSError, TimeoutError, ValueError) as exc:
-            raise InterchangeError(f"cannot reach the Dask scheduler at {scheduler}: "
-                                   f"{exc}") from None
+            raise connection_error(connection, exc) from None
         return client, None
     from interchange.conformance.parallel import default_jobs
 
@@ -149,23 +156,33 @@ def _lost_row(task: Task, exc: BaseException) -> dict[str, Any]:
             **task.labels}
 
 
-def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | None = None,
-              cache_dir: str | Path | None = None,
+def run_sweep(spec: SweepSpec, *, scheduler: str | SchedulerConnection | None = None,
+              workers: int | None = None, cache_dir: str | Path | None = None,
               on_progress: Callable[[int, int, float], None] | None = None,
-              work_dir: str | Path | None = None) -> SweepResult:
+              work_dir: str | Path | None = None, insecure: bool = False,
+              tls: TlsFiles | None = None) -> SweepResult:
     """Run every point × engine of ``spec`` (module docstring). ``on_progress(done, total,
     elapsed_s)`` is called as rows arrive (cached ones first). ``work_dir``: where the code zip
-    for an external scheduler is written (default: a temporary folder)."""
+    for an external scheduler is written (default: a temporary folder). ``scheduler`` is an
+    address, checked with ``insecure`` and ``tls`` by
+    :func:`~interchange.sweep.security.scheduler_connection`, or the connection it returned."""
     import tempfile
 
     start = time.perf_counter()
+    if isinstance(scheduler, SchedulerConnection):
+        if insecure or (tls is not None and tls.given()):
+            raise UsageError("insecure and tls are checked by scheduler_connection; give them "
+                             "with the address, not with its connection")
+        connection: SchedulerConnection | None = scheduler
+    else:
+        connection = scheduler_connection(scheduler, insecure=insecure, tls=tls)
     cache = ResultCache(cache_dir)
-    client, cluster = _connect(scheduler, workers)
+    client, cluster = _connect(connection, workers)
     from distributed import as_completed  # importable: _connect checked
 
     try:
         with tempfile.TemporaryDirectory(dir=work_dir) as tmp:
-            if scheduler is not None:
+            if connection is not None:
                 _ship(client, Path(tmp))
             versions = client.submit(engine_versions, spec.engines, pure=False).result()
             tasks = build_tasks(spec, versions)
@@ -214,5 +231,6 @@ def run_sweep(spec: SweepSpec, *, scheduler: str | None = None, workers: int | N
     ordered = [{c.name: rows[k].get(c.name) for c in columns}  # every column, None if no value
                for k in sorted(rows, key=lambda k: (k[0], order[k[1]]))]
     return SweepResult(ordered, len(tasks) // max(1, len(spec.engines)), len(todo), cache.hits,
-                       time.perf_counter() - start, n_workers, scheduler or "LocalCluster",
+                       time.perf_counter() - start, n_workers,
+                       connection.address if connection is not None else "LocalCluster",
                        versions)

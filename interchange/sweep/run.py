@@ -18,9 +18,12 @@ the other dependencies installed (the same environment), as Dask expects.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import io
 import logging
+import os
+import signal
 import time
 import zipfile
 from collections.abc import Callable
@@ -29,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from interchange.errors import UsageError
+from interchange.processes import sigint_blocked, sigint_deferred
 from interchange.sweep.cache import ResultCache
 from interchange.sweep.evaluate import Task, engine_versions, evaluate_task, task_key
 from interchange.sweep.security import (
@@ -110,15 +114,40 @@ def _connect(connection: SchedulerConnection | None, workers: int | None):
     from interchange.conformance.parallel import default_jobs
 
     # Everything on 127.0.0.1; the scheduler's HTTP server (which it starts even without a
-    # dashboard) on a free port, so that two sweeps at once do not contend for :8787.
-    cluster = LocalCluster(n_workers=workers or default_jobs(), threads_per_worker=1,
-                           processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0",
-                           silence_logs=logging.ERROR)
+    # dashboard) on a free port, so that two sweeps at once do not contend for :8787. The
+    # cluster's event-loop thread and the worker processes it starts inherit a blocked SIGINT:
+    # Ctrl-C reaches this process alone, which then stops them (_stop_local).
+    with sigint_blocked():
+        cluster = LocalCluster(n_workers=workers or default_jobs(), threads_per_worker=1,
+                               processes=True, host="127.0.0.1",
+                               dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
     try:
         return Client(cluster), cluster
     except BaseException:
         cluster.close()
         raise
+
+
+def _stop_local(client, cluster, interrupted: bool) -> None:
+    """Close the client and the local cluster; after an interrupt, at once: the worker
+    processes are killed first (their rows in flight are lost anyway; the cached ones stay)."""
+    if not interrupted:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+        return
+    with sigint_deferred():
+        if cluster is not None:
+            for nanny in list(getattr(cluster, "workers", {}).values()):
+                pid = getattr(getattr(nanny, "process", None), "pid", None)
+                if pid:
+                    with contextlib.suppress(OSError):
+                        os.kill(pid, signal.SIGKILL)
+        with contextlib.suppress(Exception):
+            client.close(timeout=1)
+        if cluster is not None:
+            with contextlib.suppress(Exception):
+                cluster.close(timeout=1)
 
 
 def _ship(client, folder: Path) -> None:
@@ -222,10 +251,10 @@ def run_sweep(spec: SweepSpec, *, scheduler: str | SchedulerConnection | None = 
                 if on_progress is not None:
                     on_progress(len(rows), total, time.perf_counter() - start)
             n_workers = len(client.scheduler_info(n_workers=-1)["workers"])
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+    except BaseException:
+        _stop_local(client, cluster, interrupted=True)
+        raise
+    _stop_local(client, cluster, interrupted=False)
     order = {name: i for i, name in enumerate(spec.engines)}
     columns = columns_for(((p.name, p.kind) for p in spec.parameters), spec.outputs)
     ordered = [{c.name: rows[k].get(c.name) for c in columns}  # every column, None if no value

@@ -237,8 +237,9 @@ class TreePlant:
           engine's own generalised forces and pose Jacobians); needs a fixed base;
         * ``"stepping"``: stiffness-proportional damping c = ``damping_alpha_s`` · k (the
           default is near-critical for a driver's first bending mode) stepped to rest;
-        * ``"auto"``: the engine's own static solve where it has one (PyBullet), else stepping
-          (what ``interchange conform`` uses, its budgets measured with it; docs/club-model.md).
+        * ``"auto"``: the engine's own static solve where it has one (PyBullet), else Newton
+          with a fixed base, else stepping (what ``interchange conform`` uses, its budgets
+          measured with it; docs/club-model.md).
 
         Every coordinate needs a spring (an unsprung one would have no unique rest)."""
         unsprung = [c.name for c in self.tree.coordinates() if not c.stiffness_nm_rad > 0.0]
@@ -254,6 +255,8 @@ class TreePlant:
                                        "only (no gravity, no inputs)")
             solve(min(tolerance_rad, 1e-13))  # its iterations are cheap; converge fully
             return
+        if method == "auto" and self.tree.free_joint is None:
+            method = "newton"
         if method == "newton":
             if self.tree.free_joint is not None:
                 raise ModelError("the static Newton solve needs a fixed base (this tree has a "
@@ -319,12 +322,18 @@ class TreePlant:
 
     def energies_j(self) -> dict[str, float]:
         """Kinetic energy of the bodies, their gravitational potential energy −Σ m g·c (zero
-        at the world origin) and the springs' elastic energy (J)."""
-        rows = list(self._body_rows())
-        kinetic = sum(0.5 * m * float(v @ v) + 0.5 * float(w @ inertia @ w)
-                      for m, _c, inertia, v, w in rows)
-        gravity = self.tree.gravity_in_world_m_s2
-        potential = -sum(m * float(gravity @ c) for m, c, _i, _v, _w in rows)
+        at the world origin) and the springs' elastic energy (J): the engine's own kinetic and
+        gravitational energies where it computes them (``Engine.energies``), else summed over
+        the bodies' poses and twists."""
+        own = getattr(self.engine, "energies", None)
+        if own is not None:
+            kinetic, potential = own()
+        else:
+            rows = list(self._body_rows())
+            kinetic = sum(0.5 * m * float(v @ v) + 0.5 * float(w @ inertia @ w)
+                          for m, _c, inertia, v, w in rows)
+            gravity = self.tree.gravity_in_world_m_s2
+            potential = -sum(m * float(gravity @ c) for m, c, _i, _v, _w in rows)
         q = self.positions()
         return {"kinetic": float(kinetic), "gravitational": float(potential),
                 "elastic": float(0.5 * np.sum(np.asarray(self.engine.stiffness()) * q * q))}

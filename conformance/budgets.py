@@ -3,10 +3,13 @@ versus, against) → a relative *or* an absolute tolerance, the error measured w
 and the reason. The bundled file is ``conformance/budgets.toml``.
 
 An error e against a reference of magnitude s passes when e ≤ rel · s (a relative entry) or
-e ≤ abs (an absolute entry, in the quantity's SI unit). The most specific entry applies: an
-exact scenario beats '*', then the number of backends named (a pairwise entry may name both
-engines of the pair, ``backend`` and ``versus``), then an exact quantity; a comparison with no
-matching entry fails, with "no budget" as the reason, so nothing passes by omission.
+e ≤ abs (an absolute entry, in the quantity's SI unit). A backend slot (``backend``, and
+``versus`` for the other engine of a pair) names an engine, a *class* of engines declared in the
+file's ``classes`` table (any of its members: the first-order implicit steppers, the engines
+that resolve the dynamics in time), or ``*``. The most specific entry applies: an exact scenario
+beats '*', then the backend slots (an engine counts 2, a class 1), then an exact quantity; a
+comparison with no matching entry fails, with "no budget" as the reason, so nothing passes by
+omission.
 
 Budgets that can fail (checked when the file is loaded, with the entry's JSON pointer):
 
@@ -87,8 +90,24 @@ class AmbiguousBudgetError(InterchangeError):
 class Budgets:
     """Lookup of the budget that applies to one comparison."""
 
-    def __init__(self, entries: list[BudgetEntry], source: str, max_factor: float) -> None:
+    def __init__(self, entries: list[BudgetEntry], source: str, max_factor: float,
+                 classes: dict[str, tuple[str, ...]] | None = None) -> None:
         self.entries, self.source, self.max_factor = entries, source, max_factor
+        #: class name → its backends (the file's ``classes`` table)
+        self.classes: dict[str, tuple[str, ...]] = dict(classes or {})
+
+    def _slot(self, name: str, backend: str) -> bool:
+        return name in ("*", backend) or backend in self.classes.get(name, ())
+
+    def _weight(self, name: str) -> int:
+        return 0 if name == "*" else 1 if name in self.classes else 2
+
+    def _matches(self, e: BudgetEntry, backends: tuple[str, ...]) -> bool:
+        if e.versus == "*":
+            return any(self._slot(e.backend, b) for b in backends)
+        return len(backends) == 2 and any(
+            self._slot(e.backend, x) and self._slot(e.versus, y)
+            for x, y in (backends, backends[::-1]))
 
     def find(self, scenario: str, quantity: str, backends: tuple[str, ...],
              against: str) -> Budget | None:
@@ -101,10 +120,10 @@ class Budgets:
                 continue
             if e.scenario not in ("*", scenario) or e.quantity not in ("*", quantity):
                 continue
-            named = [b for b in (e.backend, e.versus) if b != "*"]
-            if any(b not in backends for b in named):
+            if not self._matches(e, backends):
                 continue
-            rank = 8 * (e.scenario != "*") + 2 * len(named) + (e.quantity != "*")
+            rank = (8 * (e.scenario != "*") + self._weight(e.backend) + self._weight(e.versus)
+                    + (e.quantity != "*"))
             if rank > best_rank:
                 best, best_rank, tied = e.budget, rank, None
             elif rank == best_rank:
@@ -127,15 +146,45 @@ def _kind(item: dict[str, Any]) -> str | None:
     return "rel" if "rel" in item else "abs"
 
 
-def _entry_problems(i: int, item: dict[str, Any], max_factor: float) -> list[Violation]:
+def _class_problems(classes: dict[str, list[str]]) -> list[Violation]:
+    """A class may not be named like a backend, and a backend is in at most one class."""
+    from interchange.backends.base import REGISTRY
+
+    problems, owner = [], {}
+    for name, members in classes.items():
+        if name in REGISTRY or name == "*":
+            problems.append(Violation(f"/classes/{name}", "a class may not be named like a "
+                                      "backend", name))
+        for j, member in enumerate(members):
+            if member in classes:
+                problems.append(Violation(f"/classes/{name}/{j}", "a class lists backends, not "
+                                          "other classes", member))
+            elif member in owner:
+                problems.append(Violation(f"/classes/{name}/{j}", f"is already in class "
+                                          f"{owner[member]!r}: a backend belongs to one class",
+                                          member))
+            owner.setdefault(member, name)
+    return problems
+
+
+def _entry_problems(i: int, item: dict[str, Any], max_factor: float,
+                    classes: dict[str, list[str]]) -> list[Violation]:
     at = f"/budget/{i}"
     problems = []
     versus = item.get("versus", "*")
-    if versus != "*" and (item["against"] != "backend"
-                          or item.get("backend", "*") in ("*", versus)):
-        problems.append(Violation(f"{at}/versus", "'versus' names the second engine of a pair: "
-                                  "it needs against = \"backend\" and a different, named backend",
-                                  versus))
+    backend = item.get("backend", "*")
+    if versus != "*" and (item["against"] != "backend" or backend == "*"
+                          or (backend == versus and backend not in classes)):
+        problems.append(Violation(f"{at}/versus", "'versus' names the second engine (or class) "
+                                  "of a pair: it needs against = \"backend\" and a named "
+                                  "backend or class, not the same engine twice", versus))
+    from interchange.backends.base import REGISTRY
+
+    for slot, name in (("backend", backend), ("versus", versus)):
+        if name != "*" and name not in REGISTRY and name not in classes:
+            problems.append(Violation(f"{at}/{slot}", f"names no backend ({', '.join(REGISTRY)})"
+                                      f" and no class ({', '.join(classes) or 'none declared'})",
+                                      name))
     kind = _kind(item)
     if kind is None:
         return problems + [Violation(at, "give exactly one of rel (a relative budget) and abs "
@@ -163,10 +212,12 @@ def load_budgets(path: str | Path | None = None) -> Budgets:
     if problems:
         raise DocumentError(str(path), problems)
     max_factor = float(data["max_factor"])
+    classes = {name: list(members) for name, members in data.get("classes", {}).items()}
+    problems.extend(_class_problems(classes))
     entries = []
     seen: dict[tuple, int] = {}
     for i, item in enumerate(data["budget"]):
-        problems.extend(_entry_problems(i, item, max_factor))
+        problems.extend(_entry_problems(i, item, max_factor, classes))
         versus = item.get("versus", "*")
         key = (item["scenario"], item["quantity"], item.get("backend", "*"), item["against"],
                versus)
@@ -181,7 +232,8 @@ def load_budgets(path: str | Path | None = None) -> Budgets:
                                                 item["reason"], f"/budget/{i}")))
     if problems:
         raise DocumentError(str(path), problems)
-    return Budgets(entries, str(path), max_factor)
+    return Budgets(entries, str(path), max_factor,
+                   {name: tuple(members) for name, members in classes.items()})
 
 
 @dataclass(frozen=True)

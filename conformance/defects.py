@@ -72,11 +72,16 @@ class Defect:
     #: candidate's club models, the one the backend is given for the candidate.
     candidate: Callable[[ClubModel, ClubModel], ClubModel] = _same_candidate
 
-    def changes_swing(self) -> bool:
-        """Whether it changes what the swing rig builds (model, tree or candidate defects):
-        plant defects wrap the club rigs' plants only."""
-        return (self.model is not _same_model or self.tree is not _same_tree
-                or self.candidate is not _same_candidate)
+    def reaches(self, procedure: str) -> bool:
+        """Whether it changes a run of ``procedure``: a model defect changes every run; a plant
+        defect the club rigs' (the swing rig builds its own plant); a golfer (tree) defect the
+        swing and the counterfactual; a candidate defect the counterfactual alone. A run it
+        cannot reach is the clean run, to the bit."""
+        swing_rig = procedure in ("swing", "counterfactual")
+        return ((self.model is not _same_model)
+                or (self.plant is not _same_plant and not swing_rig)
+                or (self.tree is not _same_tree and swing_rig)
+                or (self.candidate is not _same_candidate and procedure == "counterfactual"))
 
     def applies_to(self, settings: NumericalSettings) -> bool:
         return not (self.fixed_step_only and settings.variable_step)

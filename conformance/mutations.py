@@ -65,9 +65,9 @@ def _involves(v: Verdict, backend: str) -> bool:
 
 
 def _reaches(defect: Defect, scenario: Scenario) -> bool:
-    """Whether ``defect`` changes ``scenario``'s run: the swing rig's procedures build the tree
-    themselves, so a plant defect (a wrapper of the club rigs' plants) does not reach them."""
-    return scenario.procedure not in ("swing", "counterfactual") or defect.changes_swing()
+    """Whether ``defect`` changes ``scenario``'s run (:meth:`Defect.reaches`): where it does
+    not, the planted engine's run is its clean one, taken from the cache."""
+    return defect.reaches(scenario.procedure)
 
 
 def run_mutation(defect: Defect, backend: str, partner: str, scenarios: list[Scenario],

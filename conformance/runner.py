@@ -484,6 +484,18 @@ def run_safely(scenario: Scenario, backend: str, segment_poses: bool = False,
         return Verdict.failed_run(scenario.name, backend, describe_failure(exc))
 
 
+def _expected_cost(scenario: Scenario, backend: str) -> float:
+    """A rough ordering of runs by their cost (only the order in which parallel workers take
+    them depends on it, never a result): the span simulated, twice for a counterfactual (two
+    swings), three times on an engine that resolves time (error-controlled or microsecond
+    steps; measured 2-10x a first-order engine's time, docs/conformance.md)."""
+    span = scenario.duration_s or 0.0
+    if scenario.procedure == "counterfactual":
+        span *= 2.0
+    settings = get_backend(backend).default_settings
+    return span * (3.0 if settings.variable_step or settings.time_step_s < 1e-5 else 1.0)
+
+
 @dataclass
 class SuiteRun:
     """What :func:`run_suite` produced: every verdict, every output, and the runs skipped
@@ -512,7 +524,8 @@ def run_suite(scenarios: list[Scenario], backends: list[str], budgets: Budgets, 
     ``on_start(scenario, backend)`` is called as each run finishes. The returned verdicts and
     outputs are in the plan's order whatever ``jobs``. On ``KeyboardInterrupt`` the runs that
     had finished are still passed to the callbacks before it propagates."""
-    from interchange.conformance.parallel import RunPool, one_blas_thread
+    from interchange.conformance.parallel import RunPool
+    from interchange.processes import one_blas_thread
 
     suite = SuiteRun()
     defects = defects or {}
@@ -552,9 +565,11 @@ def run_suite(scenarios: list[Scenario], backends: list[str], budgets: Budgets, 
                 on_verdicts(judged[index], [index, len(backends)], scenario.name)
 
     with one_blas_thread(), RunPool(jobs, segment_poses) as pool:
-        for index, scenario in enumerate(scenarios):
-            for name in wanted[index]:
-                pool.submit(index, scenario, name, defects.get(name))
+        runs = [(index, name) for index in wanted for name in wanted[index]]
+        if jobs > 1:  # the longest first, so that no worker starts a long run last
+            runs.sort(key=lambda run: -_expected_cost(scenarios[run[0]], run[1]))
+        for index, name in runs:
+            pool.submit(index, scenarios[index], name, defects.get(name))
         for index in [i for i in wanted if not wanted[i]]:  # nothing passes by omission
             scenario = scenarios[index]
             judged[index] = [Verdict.failed_run(

@@ -104,8 +104,77 @@ def test_a_pair_entry_beats_single_backend_entries_of_the_same_scenario(tmp_path
     with pytest.raises(DocumentError) as info:
         _budgets(tmp_path, _entry(versus="pybullet"))
     assert info.value.pointer == "/budget/0/versus"
-    with pytest.raises(DocumentError, match="different, named backend"):
+    with pytest.raises(DocumentError, match="not the same engine twice"):
         _budgets(tmp_path, _entry(backend="opensim", versus="opensim"))
+
+
+CLASSES = ('[classes]\n"first-order" = ["mujoco", "dart"]\n'
+           'resolving = ["drake", "pybullet", "opensim"]\n')
+
+
+def test_a_class_stands_for_any_of_its_engines_and_ranks_below_a_named_one(tmp_path):
+    """A slot naming a class matches any member (weight 1, an engine 2): a cross-class entry
+    judges every pair across the classes, a pair within one class falls through, an engine
+    named beside a class beats the class alone, and a named pair beats both."""
+    budgets = _budgets(tmp_path,
+                       _entry(value=1e-6),
+                       _entry("ring", backend="resolving", versus="first-order", value=0.1),
+                       _entry("ring", "damping", backend="resolving", versus="first-order",
+                              value=2e-5),
+                       _entry("ring", "damping", backend="drake", versus="first-order",
+                              value=5e-3),
+                       _entry("ring", backend="drake", versus="resolving", value=2e-3),
+                       _entry("ring", backend="opensim", versus="pybullet", value=4e-4),
+                       _entry("ring", "momentum", against="oracle", backend="drake",
+                              kind="abs", value=2e-5),
+                       _entry("ring", "momentum", against="oracle", kind="abs", value=1e-5),
+                       header=HEADER + CLASSES)
+    find = budgets.find
+    for pair in (("mujoco", "opensim"), ("drake", "dart"), ("pybullet", "mujoco")):
+        assert find("ring", "twist", pair, "backend").rel == 0.1
+    assert find("ring", "twist", ("mujoco", "dart"), "backend").rel == 1e-6  # one class
+    assert find("ring", "damping", ("opensim", "dart"), "backend").rel == 2e-5
+    assert find("ring", "damping", ("mujoco", "drake"), "backend").rel == 5e-3
+    assert find("ring", "twist", ("drake", "opensim"), "backend").rel == 2e-3
+    assert find("ring", "twist", ("pybullet", "drake"), "backend").rel == 2e-3
+    assert find("ring", "twist", ("pybullet", "opensim"), "backend").rel == 4e-4
+    assert find("ring", "momentum", ("drake",), "oracle").abs == 2e-5
+    assert find("ring", "momentum", ("mujoco",), "oracle").abs == 1e-5
+    assert budgets.classes["resolving"] == ("drake", "pybullet", "opensim")
+
+
+@pytest.mark.parametrize("classes, entry, pointer, fragment", [
+    ('[classes]\nmujoco = ["dart"]\n', _entry(), "/classes/mujoco", "named like a backend"),
+    ('[classes]\na = ["dart"]\nb = ["dart", "drake"]\n', _entry(), "/classes/b/0",
+     "already in class 'a'"),
+    ('[classes]\na = ["dart"]\nb = ["a"]\n', _entry(), "/classes/b/0", "not other classes"),
+    ("", _entry(backend="bullet"), "/budget/0/backend", "names no backend"),
+    ('[classes]\na = ["dart", "mujoco"]\n', _entry(backend="mujoco", versus="a2"),
+     "/budget/0/versus", "and no class (a)"),
+])
+def test_a_bad_class_or_an_unknown_slot_is_refused_with_its_pointer(tmp_path, classes, entry,
+                                                                      pointer, fragment):
+    with pytest.raises(DocumentError) as info:
+        _budgets(tmp_path, entry, header=HEADER + classes)
+    assert any(v.pointer == pointer and fragment in v.constraint
+               for v in info.value.violations), \
+        info.value
+
+
+def test_the_bundled_classes_are_the_engines_numerical_characters():
+    """The budgets' classes are not a wish: 'first-order' is exactly the engines that declare a
+    first-order implicit step (numerical damping ω·dt/2), 'resolving' every other one, and
+    every backend is in one of them."""
+    from interchange.backends.base import FIRST_ORDER_IMPLICIT, REGISTRY, _load
+
+    classes = load_budgets().classes
+    assert sorted(classes["first-order"] + classes["resolving"]) == sorted(REGISTRY)
+    for name in REGISTRY:
+        backend, _why = _load(name)
+        if backend is None:
+            continue
+        first_order = backend.default_settings.numerical_damping == FIRST_ORDER_IMPLICIT
+        assert (name in classes["first-order"]) == first_order, name
 
 
 def test_bundled_budgets_are_valid_and_every_entry_has_a_reason():

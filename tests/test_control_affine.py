@@ -37,7 +37,7 @@ from interchange.swing.simulate import (
     run_swing,
     top_of_backswing_start,
 )
-from tests.conftest import ENGINE_MODULES, require_module
+from tests.conftest import ENGINE_MODULES, engine_params, require_module
 from tests.swing_cases import example_case, example_document
 
 #: Shaft segments of the integration checks (the scipy reference calls the engine ~3e4 times).
@@ -79,18 +79,27 @@ def _mid_downswing_affine(backend: str):
         plant.tree_plant.close()
 
 
+#: Relative agreement with MuJoCo at one state: (a_d, B_a, the head CG's drift and input
+#: accelerations). Drake, DART and OpenSim agree to round-off amplified by the mass matrix's
+#: condition number (~1e7): measured 6e-11, 5.7e-11, 1.2e-13, 6.4e-12 (Drake), 5.7e-11, 5.3e-11,
+#: 4.4e-13, 1.8e-11 (DART), 1.2e-10, 1.2e-10, 5.4e-13, 2.2e-11 (OpenSim). PyBullet's mass
+#: matrix comes from forward dynamics and its link frames are float32: 1.1e-9, 5.0e-9, 2.1e-11,
+#: 2.0e-9. Each bound is ~3× the engine's worst.
+AGREEMENT = {"drake": (2e-10, 2e-10, 2e-12, 6e-11), "dart": (2e-10, 2e-10, 2e-12, 6e-11),
+             "opensim": (4e-10, 4e-10, 2e-12, 7e-11), "pybullet": (4e-9, 1.5e-8, 7e-11, 6e-9)}
+
+
 @pytest.mark.parametrize("backend", [b for b in ENGINE_MODULES if b != "mujoco"])
 def test_the_engines_drift_and_input_map_agree_at_one_state(backend):
     ours, ref = _mid_downswing_affine(backend), _mid_downswing_affine("mujoco")
 
     def rel(a, b):
         return float(np.linalg.norm(a - b) / np.linalg.norm(b))
-    # Measured: Drake and DART 5e-11, OpenSim 1.6e-10, PyBullet 3.3e-9 (its mass matrix by
-    # forward dynamics); the mass matrix's condition number (~1e7) amplifies round-off.
-    assert rel(ours.affine.drift_rad_s2, ref.affine.drift_rad_s2) < 1e-8
-    assert rel(ours.affine.input_map, ref.affine.input_map) < 1e-8
-    assert rel(ours.drift_linear_m_s2, ref.drift_linear_m_s2) < 1e-9
-    assert rel(ours.input_linear_m_s2_per_nm, ref.input_linear_m_s2_per_nm) < 1e-9
+    drift, inputs, drift_linear, input_linear = AGREEMENT[backend]
+    assert rel(ours.affine.drift_rad_s2, ref.affine.drift_rad_s2) < drift
+    assert rel(ours.affine.input_map, ref.affine.input_map) < inputs
+    assert rel(ours.drift_linear_m_s2, ref.drift_linear_m_s2) < drift_linear
+    assert rel(ours.input_linear_m_s2_per_nm, ref.input_linear_m_s2_per_nm) < input_linear
 
 
 def test_the_input_map_is_the_mass_matrix_solve_of_unit_forces():
@@ -194,7 +203,7 @@ def _scipy_reference(u_key: tuple):
 
 
 @pytest.mark.parametrize("driven", [False, True], ids=["u = 0 (forward ZTCF)", "constant u"])
-@pytest.mark.parametrize("backend", list(ENGINE_MODULES))
+@pytest.mark.parametrize("backend", engine_params())
 def test_integrating_the_drift_and_input_map_reproduces_the_engines_motion(backend, driven):
     u = CONSTANT_U if driven else dict.fromkeys(GOLFER_COORDINATES, 0.0)
     times, reference = _scipy_reference(tuple(sorted(u.items())))
@@ -221,7 +230,7 @@ def test_the_drift_and_input_map_are_lagranges_on_the_double_pendulum(backend):
     each column of B_a its acceleration per N·m of one input, in the tree's coordinates
     (θ̈_torso = θ̈_t, θ̈_shoulder = φ̈₁ − θ̈_t, θ̈_wrist = φ̈₂ − φ̈₁); the out-of-plane rows vanish."""
     from interchange.backends.plant import TreePlant
-    from tests.test_swing_double_pendulum import (
+    from tests.double_pendulum import (
         IN_PLANE,
         OUT_OF_PLANE,
         DoublePendulum,

@@ -34,7 +34,7 @@ from interchange.counterfactual.dcr import (
 from interchange.errors import ModelError
 from interchange.wire.models._mapping import from_wire, to_wire
 from interchange.wire.models.player import Player
-from tests.conftest import ENGINE_MODULES
+from tests.conftest import ENGINE_MODULES, engine_params
 from tests.swing_cases import example_case
 
 finite = st.floats(-10.0, 10.0, allow_nan=False, allow_infinity=False)
@@ -200,13 +200,18 @@ def test_an_ellipsoid_dcr_needs_an_ellipsoid_and_projections_are_declared():
             Projection(**bad)
 
 
-@pytest.mark.parametrize("backend", [b for b in ENGINE_MODULES if b != "mujoco"])
+@pytest.mark.parametrize("backend", engine_params([b for b in ENGINE_MODULES if b != "mujoco"]))
 def test_every_engine_gives_a_finite_non_negative_dcr(backend):
     ours = dcr(_case(backend))
     values = np.asarray(ours["dcr"])
     assert np.all(np.isfinite(values)) and np.all(values >= 0.0)
-    # The same swing in another engine: Drake and DART as MuJoCo to 1e-9; PyBullet and OpenSim
-    # 2.5 % higher at impact (the first-order engines' step error moves the state at impact,
-    # where the DCR rises 7 % per ms), ~3 times that allowed.
     reference = _series()["summary"]["at_impact"]
-    assert ours["summary"]["at_impact"] == pytest.approx(reference, rel=0.075)
+    assert ours["summary"]["at_impact"] == pytest.approx(reference,
+                                                         rel=DCR_AGREEMENT[backend])
+
+
+#: The same swing's DCR at impact against MuJoCo's, relative. DART takes MuJoCo's first-order
+#: step and agrees to round-off (measured 1.1e-12). Drake (Radau3), PyBullet and OpenSim resolve
+#: time and sit 2.5 % higher (measured 2.50 % for Drake; the first-order engines' step error
+#: moves the state at impact, where the DCR rises 7 % per ms); ~3× the measured allowed.
+DCR_AGREEMENT = {"dart": 5e-12, "drake": 0.075, "pybullet": 0.075, "opensim": 0.075}

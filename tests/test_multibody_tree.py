@@ -32,11 +32,11 @@ from interchange.multibody.tree import (
     Joint,
     MultibodyTree,
 )
-from interchange.spatial import RigidTransform, rotation_about_axis, rotation_vector
+from interchange.spatial import RigidTransform, rotation_about_axis
+from tests.conftest import ENGINE_MODULES as ENGINES
 from tests.conftest import require_module
+from tests.kinematics_oracle import forward_kinematics, oracle_mass_matrix
 
-ENGINES = {"mujoco": "mujoco", "drake": "pydrake", "dart": "dartpy", "pybullet": "pybullet",
-           "opensim": "opensim"}
 #: One step, the same for every fixed-step engine (stable for PyBullet's explicit springs).
 STEP_S = 1e-5
 
@@ -88,31 +88,6 @@ LOAD_FORCE_N = np.array([3.0, -2.0, 5.0])
 LOAD_TORQUE_NM = np.array([0.1, 0.2, -0.1])
 
 
-def forward_kinematics(tree: MultibodyTree, q: np.ndarray) -> list[RigidTransform]:
-    """Each body's world pose at coordinates ``q`` (a free body at its reference pose), written
-    independently of interchange.multibody.kinematics — 4 × 4 homogeneous matrices and scipy's
-    rotations — so that it is an oracle for the library and the engines alike."""
-    from scipy.spatial.transform import Rotation
-
-    def homogeneous(t: RigidTransform) -> np.ndarray:
-        out = np.eye(4)
-        out[:3, :3], out[:3, 3] = t.rotation, t.translation
-        return out
-
-    world: list[np.ndarray] = []
-    k = 0
-    for i, joint in enumerate(tree.joints):
-        parent = np.eye(4) if joint.parent == WORLD else world[tree.parent_index(i)]
-        turn = np.eye(4)
-        if joint.kind == REVOLUTE:
-            turn[:3, :3] = Rotation.from_rotvec(joint.axis * q[k]).as_matrix()
-        elif joint.kind == GIMBAL_XYZ:  # intrinsic x, then y, then z: scipy's "XYZ"
-            turn[:3, :3] = Rotation.from_euler("XYZ", q[k:k + 3]).as_matrix()
-        k += joint.coordinate_count
-        world.append(parent @ homogeneous(joint.origin_in_parent) @ turn)
-    return [RigidTransform(m[:3, :3], m[:3, 3]) for m in world]
-
-
 def test_the_library_kinematics_are_the_oracles():
     from interchange.multibody.kinematics import body_poses
 
@@ -121,27 +96,6 @@ def test_the_library_kinematics_are_the_oracles():
         for got, expected in zip(body_poses(tree, q), forward_kinematics(tree, q), strict=True):
             np.testing.assert_allclose(got.rotation, expected.rotation, atol=1e-15)
             np.testing.assert_allclose(got.translation, expected.translation, atol=1e-15)
-
-
-def oracle_mass_matrix(tree: MultibodyTree, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:
-    n = tree.coordinate_count
-    jacobians = []
-    for j in range(n):
-        dq = np.zeros(n)
-        dq[j] = eps
-        plus, minus = forward_kinematics(tree, q + dq), forward_kinematics(tree, q - dq)
-        jacobians.append([((p.apply_point(b.inertial.com_in_body_m)
-                            - m.apply_point(b.inertial.com_in_body_m)) / (2 * eps),
-                           rotation_vector(p.rotation @ m.rotation.T) / (2 * eps))
-                          for p, m, b in zip(plus, minus, tree.bodies, strict=True)])
-    poses = forward_kinematics(tree, q)
-    matrix = np.zeros((n, n))
-    for k, (pose, body) in enumerate(zip(poses, tree.bodies, strict=True)):
-        inertia = pose.rotation @ body.inertial.inertia_about_com_kg_m2 @ pose.rotation.T
-        jv = np.array([jacobians[j][k][0] for j in range(n)]).T
-        jw = np.array([jacobians[j][k][1] for j in range(n)]).T
-        matrix += body.inertial.mass_kg * jv.T @ jv + jw.T @ inertia @ jw
-    return matrix
 
 
 @functools.cache
@@ -201,15 +155,20 @@ KINEMATICS_ATOL = {"pybullet": 3e-7}
 #: sum of ~10 terms); PyBullet measures it by forward dynamics over one step (4.4e-14).
 BIAS_TOLERANCE = {"drake": 1e-15, "dart": 1e-15, "opensim": 1e-15, "pybullet": 2e-13}
 #: Relative difference of the velocity change over one 1e-5 s step (with an input and a load off
-#: a body's origin) from MuJoCo's. Drake and DART take the same first-order implicit step as
-#: MuJoCo (measured 2.8e-14, 5.7e-15); PyBullet's springs are explicit and OpenSim integrates to
-#: 1e-7, so they differ by the schemes' own truncation error, dt²·ȧ and ½ dt²·ȧ (measured
-#: 1.9e-4 and 9.3e-5; their ratio is checked).
-STEP_TOLERANCE = {"drake": 1e-12, "dart": 1e-12, "pybullet": 6e-4, "opensim": 3e-4}
-#: The same for the tool-tip frame's twist after the step (measured 1.0e-15, 5.1e-16, 1.6e-6,
-#: 9.8e-7) and for the free body's (2.6e-13, 9.7e-15, 1.0e-4, 4.9e-5).
-TWIST_TOLERANCE = {"drake": 1e-13, "dart": 1e-13, "pybullet": 5e-6, "opensim": 3e-6}
-BASE_TOLERANCE = {"drake": 1e-12, "dart": 1e-12, "pybullet": 3e-4, "opensim": 1.5e-4}
+#: a body's origin) from MuJoCo's. DART takes the same first-order implicit step as MuJoCo
+#: (measured 5.7e-15); PyBullet's springs are explicit, and Drake (Radau3, accuracy 1e-4) and
+#: OpenSim (CPodes, 1e-7) integrate accurately, so they differ by the schemes' own truncation
+#: error, dt²·ȧ and ½ dt²·ȧ (measured 1.9e-4, and 9.4e-5 and 9.3e-5; the ratio is checked).
+STEP_TOLERANCE = {"drake": 3e-4, "dart": 1e-12, "pybullet": 6e-4, "opensim": 3e-4}
+#: The same for the tool-tip frame's twist after the step (measured 9.9e-7, 5.1e-16, 1.6e-6,
+#: 9.8e-7) and for the free body's (4.9e-5, 9.7e-15, 1.0e-4, 4.9e-5).
+TWIST_TOLERANCE = {"drake": 3e-6, "dart": 1e-13, "pybullet": 5e-6, "opensim": 3e-6}
+BASE_TOLERANCE = {"drake": 1.5e-4, "dart": 1e-12, "pybullet": 3e-4, "opensim": 1.5e-4}
+#: How a step moves the coordinates: q advances by dt·(v + θ·Δv), θ = 1 in the fixed-step
+#: engines (semi-implicit and implicit Euler; measured 3.4e-11 of dt·Δv, round-off of q + Δq)
+#: and θ = ½ to second order in an accurate integrator (the third-order term: measured 1.5e-5
+#: of dt·Δv in Drake's Radau3, 2.4e-3 in OpenSim's CPodes, whose step is lower order).
+SCHEME_RULE = {"drake": (0.5, 1e-4), "opensim": (0.5, 1e-2)}
 
 
 @pytest.mark.parametrize("name", ENGINES)
@@ -254,22 +213,25 @@ def test_every_engine_takes_the_same_step(name):
 
 @pytest.mark.parametrize("name", ENGINES)
 def test_every_engine_moves_the_coordinates_by_its_schemes_rule(name):
-    """q advances by dt·v(t+dt) in the fixed-step engines (semi-implicit and implicit Euler:
-    measured 3.4e-11 of dt·Δv, round-off of q + Δq) and by dt·(v + Δv/2) to second order in an
-    accurate integrator (OpenSim: 2.4e-3 of dt·Δv, the third-order term)."""
+    """q advances by dt·v(t+dt) in the fixed-step engines and by dt·(v + Δv/2) to second order
+    in an accurate integrator (:data:`SCHEME_RULE`)."""
     got = engine_answers(name)
-    theta, tolerance = (0.5, 1e-2) if name == "opensim" else (1.0, 1e-9)
+    theta, tolerance = SCHEME_RULE.get(name, (1.0, 1e-9))
     predicted = STEP_S * (V + theta * got["dv"])
     assert np.abs(got["dq"] - predicted).max() <= tolerance * STEP_S * np.abs(got["dv"]).max()
 
 
 def test_the_engines_step_differences_are_their_schemes_truncation_errors():
     """Explicit springs (PyBullet) and an accurate integrator (OpenSim) differ from the implicit
-    step by dt²·ȧ and ½ dt²·ȧ: the first difference is twice the second (measured to 4.2 %)."""
+    step by dt²·ȧ and ½ dt²·ȧ: the first difference is twice the second (measured to 4.2 %);
+    Drake's Radau3, the other accurate integrator, gives OpenSim's step (to 0.63 % of the
+    difference from the implicit one)."""
     reference = engine_answers("mujoco")["dv"]
     explicit = engine_answers("pybullet")["dv"] - reference
     accurate = engine_answers("opensim")["dv"] - reference
     assert np.linalg.norm(explicit - 2.0 * accurate) <= 0.15 * np.linalg.norm(explicit)
+    radau = engine_answers("drake")["dv"] - reference
+    assert np.linalg.norm(radau - accurate) <= 0.02 * np.linalg.norm(accurate)
 
 
 @pytest.mark.parametrize("name", ENGINES)

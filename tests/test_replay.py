@@ -22,7 +22,10 @@ from interchange import wire
 from interchange.cli import main
 from interchange.swing.simulate import SwingOptions
 from interchange.trajectories.replay import load_budgets, replay
-from tests.conftest import example_json, require_module
+from tests.conftest import ENGINE_MODULES, engine_params, example_json, require_module
+
+#: Its module fixtures are computed once: on one xdist worker (docs/testing.md).
+pytestmark = pytest.mark.xdist_group("replay")
 
 SEGMENTS = 4
 TRAJECTORY = "swing-sim/delivery-trajectory/v1"
@@ -93,8 +96,8 @@ def test_same_engine_gives_its_inputs_back_to_the_integrators_precision(files, s
     torque_checks = [c for c in r.checks if c.quantity.startswith("torque:")]
     worst = max(c.error / c.budget for c in torque_checks)
     assert 0.25 < worst <= 1.0
-    # Relative to the torque scale: 3e-4 at the swing's 1e-5 s step (docs/trajectories.md).
-    assert 2e-4 < max(row["max_relative"] for row in r.inputs) < 4e-4
+    # (its size relative to the torque scale, 3e-4 at the swing's 1e-5 s step, is pinned in
+    # tests/test_regression_pins.py and is the replay budgets' own coefficient)
     # First order in the engine's step: half the step, half the residual; not the sampling.
     half = _replay(files["mujoco_half_step"], "mujoco")
     ratio = _worst_input(r) / _worst_input(half)
@@ -133,12 +136,11 @@ def test_the_sampling_truncation_error_is_second_order(files):
 #: and 2.4e-7 m).
 AGREEMENT = {"drake": (1e-9, 1e-14), "dart": (1e-9, 1e-14), "opensim": (1e-9, 1e-14),
              "pybullet": (5e-9, 3e-7)}
-MODULES = {"drake": "pydrake", "dart": "dartpy", "opensim": "opensim", "pybullet": "pybullet"}
 
 
-@pytest.mark.parametrize("backend", list(AGREEMENT))
+@pytest.mark.parametrize("backend", engine_params(list(AGREEMENT)))
 def test_mujoco_trajectory_replayed_in_another_engine(files, same_engine, backend):
-    require_module(MODULES[backend])
+    require_module(ENGINE_MODULES[backend])
     r = _replay(files["mujoco"], backend)
     assert r.ok, [c.to_json() for c in r.exceeded]
     assert r.backend == backend and r.source_engine == "mujoco"
@@ -150,12 +152,16 @@ def test_mujoco_trajectory_replayed_in_another_engine(files, same_engine, backen
 
 
 def test_drake_trajectory_replayed_in_mujoco(drake_file, same_engine):
+    """Drake's Radau3 swing has no first-order step error: replayed in MuJoCo, the residual is
+    Drake's own replay's (the engines' inverse dynamics agree at the same states to 1e-9 N·m),
+    and it is a tenth of MuJoCo's own swing's at 1e-5 s (measured 3.0e-5 of the torque scale
+    against 3.1e-4: the sampling's 1.1e-5 and Radau's error control)."""
     r = _replay(drake_file, "mujoco")
     assert r.ok, [c.to_json() for c in r.exceeded]
     assert r.source_engine == "drake" and r.backend == "mujoco"
-    # Drake's SAP step and MuJoCo's implicit step make the same discrete motion (to ~1e-12 rad):
-    # the residual is the same first-order step error.
-    assert abs(_worst_input(r) / _worst_input(same_engine) - 1.0) < 1e-6
+    own = _replay(drake_file, "drake")
+    assert abs(_worst_input(r) - _worst_input(own)) < 1e-9
+    assert _worst_input(r) < 0.2 * _worst_input(same_engine)
 
 
 # ----------------------------------------------------------------------------- the check fails

@@ -183,8 +183,9 @@ class MujocoEngine:
         b, d = self._body_ids[body], self._data
         out = np.zeros(6)  # (ω, v of the body's CoM), world axes
         mujoco.mj_objectVelocity(self._mj, d, mujoco.mjtObj.mjOBJ_BODY, b, out, 0)
-        omega, v = out[:3].copy(), out[3:].copy()
-        if not np.array_equal(point_in_body_m, self._coms[body]):
+        omega, v = out[:3], out[3:]
+        com = self._coms[body]
+        if point_in_body_m is not com and not np.array_equal(point_in_body_m, com):
             r = d.xpos[b] + d.xmat[b].reshape(3, 3) @ point_in_body_m - d.xipos[b]
             v = v + cross3(omega, r)
         return omega, v
@@ -205,6 +206,17 @@ class MujocoEngine:
 
     def stiffness(self) -> np.ndarray:
         return self._mj.jnt_stiffness[self._hinges].copy()
+
+    def energies(self) -> tuple[float, float]:
+        """(kinetic, gravitational potential −Σ m g·c) in J, MuJoCo's own: ½ q̇ᵀ M q̇ by its
+        sparse mass-matrix product, and its bodies' CoM positions (current after every step
+        and state change). One call instead of a pose and a twist per body."""
+        d = self._data
+        mq = np.zeros(self._mj.nv)
+        mujoco.mj_mulM(self._mj, d, mq, d.qvel)
+        kinetic = 0.5 * float(d.qvel @ mq)
+        weight = self._mj.body_mass[1:] @ d.xipos[1:]  # Σ m c over the bodies (not the world)
+        return kinetic, -float(self._mj.opt.gravity @ weight)
 
     def momentum(self) -> tuple[np.ndarray, np.ndarray]:
         """MuJoCo's own: the world body's subtree (every body) about the system's CoM."""

@@ -27,40 +27,29 @@ cores the machine has, and two workers do not oversubscribe two cores with four 
 from __future__ import annotations
 
 import multiprocessing
-import os
 from collections.abc import Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from contextlib import AbstractContextManager
 from typing import Any
-
-from threadpoolctl import threadpool_limits
 
 from interchange.conformance.defects import Defect, get_defect
 from interchange.conformance.scenario import Scenario
-from interchange.processes import sigint_blocked, terminate_pool, worker_hygiene
+from interchange.processes import (
+    default_jobs,
+    one_blas_thread,
+    sigint_blocked,
+    terminate_pool,
+    worker_hygiene,
+)
 
 __all__ = ["RunPool", "default_jobs", "one_blas_thread"]
 
 _WORKER_LIMITS: list[object] = []  # keeps a worker's BLAS limit alive for its lifetime
 
 
-def one_blas_thread() -> AbstractContextManager:
-    """A context in which the BLAS libraries loaded (OpenBLAS, MKL) use one thread."""
-    return threadpool_limits(limits=1, user_api="blas")
-
-
 def _start_worker() -> None:
     worker_hygiene()
     _WORKER_LIMITS.append(one_blas_thread())
-
-
-def default_jobs() -> int:
-    """The number of cores this process may run on (its CPU affinity where the OS says)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not Linux
-        return max(1, os.cpu_count() or 1)
 
 
 def _defect_ref(defect: Defect | None) -> Defect | str | None:

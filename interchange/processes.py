@@ -24,9 +24,11 @@ import ctypes
 import signal
 import threading
 from collections.abc import Iterator
+from contextlib import AbstractContextManager
 from typing import Any
 
-__all__ = ["sigint_blocked", "sigint_deferred", "worker_hygiene", "terminate_pool"]
+__all__ = ["sigint_blocked", "sigint_deferred", "worker_hygiene", "terminate_pool",
+           "one_blas_thread", "default_jobs"]
 
 _PR_SET_PDEATHSIG = 1
 
@@ -75,6 +77,25 @@ def worker_hygiene() -> None:
         libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
     except (OSError, AttributeError):  # not Linux: the worker outlives a killed parent
         pass
+
+
+def default_jobs() -> int:
+    """The number of cores this process may run on (its CPU affinity where the OS says)."""
+    import os
+
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def one_blas_thread() -> AbstractContextManager:
+    """A context in which the BLAS libraries loaded (OpenBLAS, MKL) use one thread: their
+    threaded kernels sum in an order that depends on the thread count, which changes results'
+    last bits (docs/conformance.md, "Parallel runs")."""
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def terminate_pool(executor: Any) -> None:

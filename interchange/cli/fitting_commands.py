@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from interchange.atomic_io import atomic_write_bytes
-from interchange.cli.options import check_output_path
+from interchange.cli.options import check_output_path, swing_cache
 from interchange.errors import UsageError
 from interchange.fitting.delivery_spread import (
     dispersion_json,
@@ -17,7 +17,12 @@ from interchange.fitting.delivery_spread import (
     spread_of_session,
 )
 from interchange.fitting.page import report_page, require_plotly
-from interchange.fitting.report import DEFAULT_SHOTS, run_calibration, run_report, session_settings
+from interchange.fitting.report import (
+    DEFAULT_SHOTS,
+    calibrate_session,
+    run_report,
+    session_settings,
+)
 from interchange.fitting.session import load_session
 from interchange.fitting.shots_csv import import_shots, session_with_shots
 from interchange.wire import canonical_json
@@ -38,7 +43,9 @@ def cmd_report(args: argparse.Namespace) -> int:
     if args.html:
         require_plotly()
     resolved = load_session(args.session)
-    run = run_report(resolved)
+    from interchange.processes import default_jobs
+
+    run = run_report(resolved, cache=swing_cache(args), jobs=args.jobs or default_jobs())
     data = run.report_bytes()
     if args.output:
         atomic_write_bytes(Path(args.output), data)
@@ -69,8 +76,10 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
+    from interchange.processes import default_jobs
+
     resolved = load_session(args.session)
-    cal = run_calibration(resolved)
+    cal = calibrate_session(resolved, cache=swing_cache(args), jobs=args.jobs or default_jobs())
     out = cal.to_json()
     if args.format == "json":
         _emit(out)

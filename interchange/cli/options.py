@@ -43,3 +43,23 @@ def parse_xyz(text: str, what: str) -> np.ndarray:
     if len(values) != 3 or not all(math.isfinite(v) for v in values):
         raise UsageError(f"{what} must be three numbers X,Y,Z (got {text!r})")
     return np.array(values)
+
+
+def add_cache_options(parser) -> None:
+    """``--cache DIR`` and ``--no-cache``: where the command's swings are cached."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--cache", metavar="DIR",
+                       help="cache swings here (default: $INTERCHANGE_CACHE/swings, else "
+                            "~/.cache/interchange/swings); keyed by the SHA-256 of every input, "
+                            "the code and the engine's version, so never stale")
+    group.add_argument("--no-cache", action="store_true",
+                       help="compute every swing (the result is the same, to the byte)")
+
+
+def swing_cache(args):
+    """The command's :class:`~interchange.swing.cache.SwingCache`, or None with --no-cache."""
+    from interchange.swing.cache import SwingCache
+
+    if getattr(args, "no_cache", False):
+        return None
+    return SwingCache(getattr(args, "cache", None))

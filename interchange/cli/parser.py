@@ -20,6 +20,7 @@ from interchange.cli import (
     sweep_commands,
     swing_commands,
 )
+from interchange.cli.options import add_cache_options
 from interchange.club.model import DEFAULT_SEGMENTS
 from interchange.club.rigs import FREQUENCY_CLAMP_M
 from interchange.head.materials import MATERIALS
@@ -250,6 +251,10 @@ def _add_fitting_commands(sub) -> None:
                    help="golf-club/fitting-session/v1 (default: the bundled one)")
     p.add_argument("-o", "--output", metavar="FILE", help="write the report (canonical JSON)")
     p.add_argument("--html", metavar="FILE.html", help="write the report page")
+    add_cache_options(p)
+    p.add_argument("--jobs", metavar="N", type=_positive_int, default=None,
+                   help="compute the independent swings in N worker processes (default: the "
+                        "number of cores); the report is the same for every N")
     _add_format(p)
     p.set_defaults(handler=fitting_commands.cmd_report)
     p = sub.add_parser("calibrate", help="fit the player's parameters to the session's shots",
@@ -258,6 +263,10 @@ def _add_fitting_commands(sub) -> None:
                                    "report the residuals and the identifiability "
                                    "(docs/fitting.md).")
     p.add_argument("session", metavar="SESSION")
+    add_cache_options(p)
+    p.add_argument("--jobs", metavar="N", type=_positive_int, default=None,
+                   help="compute each Jacobian's swings in N worker processes (default: the "
+                        "number of cores); the fit is the same for every N")
     _add_format(p)
     p.set_defaults(handler=fitting_commands.cmd_calibrate)
     p = sub.add_parser("dispersion", help="Monte Carlo of a delivery's shot-to-shot variation",

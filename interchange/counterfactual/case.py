@@ -12,6 +12,7 @@ from interchange.backends.base import Backend, NumericalSettings, get_backend
 from interchange.club.model import ClubModel
 from interchange.multibody.tree import MultibodyTree
 from interchange.swing.api import SWING_SEGMENTS, default_player
+from interchange.swing.cache import SwingCache
 from interchange.swing.rig import swing_club_model, swing_tree
 from interchange.swing.simulate import (
     SwingOptions,
@@ -45,6 +46,9 @@ class SwingCase:
     document_name: str = "<document>"
     #: A change of the tree before it is built (the conformance harness plants defects there).
     tree_edit: Callable[[MultibodyTree], MultibodyTree] | None = None
+    #: Where swings of this case (the candidates' from the top) are looked up and stored
+    #: (:mod:`interchange.swing.cache`); None: always computed.
+    cache: SwingCache | None = None
 
     @property
     def settings(self) -> NumericalSettings:
@@ -67,7 +71,7 @@ class SwingCase:
         """Swing ``model`` (this case's player, backend, options, settings and tree edit) from
         ``start`` (default: the top of the backswing) with the player's torques."""
         return run_swing(self.backend, self.player, model, loft_rad, self.options, self.settings,
-                         tree_edit=self.tree_edit, start=start)
+                         tree_edit=self.tree_edit, start=start, cache=self.cache)
 
     def coordinate_names(self) -> list[str]:
         """The tree's coordinates in the order of every generalised vector here."""
@@ -92,12 +96,14 @@ def swing_case(doc: FittingDocument, player: Player | None = None, backend: str 
                    settings: NumericalSettings | None = None,
                    document_name: str = "<document>",
                    tree_edit: Callable[[MultibodyTree], MultibodyTree] | None = None,
-                   model: ClubModel | None = None) -> SwingCase:
+                   model: ClubModel | None = None,
+                   cache: SwingCache | None = None) -> SwingCase:
     """Swing ``doc`` with ``player`` (the bundled default unless given) in ``backend``
-    (``model``: the club model to build instead of ``doc``'s, as the harness's defects do)."""
+    (``model``: the club model to build instead of ``doc``'s, as the harness's defects do;
+    ``cache``: where this swing and the case's later ones are looked up and stored)."""
     player = player or default_player()
     engine = get_backend(backend)
     model = model or swing_club_model(doc, segments)
     run = run_swing(engine, player, model, doc.head.nominal_loft_rad, options, settings,
-                    tree_edit=tree_edit)
-    return SwingCase(doc, player, engine, model, run, segments, document_name, tree_edit)
+                    tree_edit=tree_edit, cache=cache)
+    return SwingCase(doc, player, engine, model, run, segments, document_name, tree_edit, cache)

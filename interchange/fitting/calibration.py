@@ -160,10 +160,15 @@ class DeliveryFunction:
     """Simulated delivery (SI, 7) as a function of the parameters, each point swung once."""
 
     def __init__(self, swing_delivery: Callable[[Player], np.ndarray],
-                 player_json: dict[str, Any], params: list[Parameter], max_swings: int) -> None:
+                 player_json: dict[str, Any], params: list[Parameter], max_swings: int,
+                 prefetch: Callable[[list[Player]], None] | None = None) -> None:
+        """``prefetch(players)``: told which players a Jacobian will swing before it swings
+        them one by one (the report computes them ahead in parallel:
+        :mod:`interchange.swing.prefetch`); it changes no number."""
         self._swing, self._player, self._params = swing_delivery, player_json, params
         self._cache: dict[tuple[float, ...], np.ndarray] = {}
         self.max_swings = max_swings
+        self._prefetch = prefetch
 
     @property
     def swings(self) -> int:
@@ -188,14 +193,23 @@ class DeliveryFunction:
 
     def jacobian(self, x: np.ndarray) -> np.ndarray:
         """Forward differences at the declared steps (toward the inside of the bounds)."""
-        y0 = self(x)
-        columns = []
+        points = []
         for j, p in enumerate(self._params):
             h = p.step if x[j] + p.step <= p.upper else -p.step
             xj = x.copy()
             xj[j] += h
-            columns.append((self(xj) - y0) / h)
-        return np.column_stack(columns)
+            points.append((xj, h))
+        if self._prefetch is not None:
+            todo = [xp for xp in [x] + [xj for xj, _h in points]
+                    if tuple(float(v) for v in xp) not in self._cache]
+            if todo:
+                try:
+                    players = [apply_parameters(self._player, self._params, xp) for xp in todo]
+                except InterchangeError:
+                    players = []  # reported by the swing itself, in order
+                self._prefetch(players)
+        y0 = self(x)
+        return np.column_stack([(self(xj) - y0) / h for xj, h in points])
 
 
 @dataclass(frozen=True, eq=False)
@@ -272,12 +286,14 @@ def _errors(jac: np.ndarray) -> np.ndarray:
 def calibrate(swing_delivery: Callable[[Player], np.ndarray], player_json: dict[str, Any],
               table: ShotTable,
               declared_params: Any = None, accuracy: dict[str, float] | None = None,
-              max_swings: int = 120) -> Calibration:
+              max_swings: int = 120,
+              prefetch: Callable[[list[Player]], None] | None = None) -> Calibration:
     """Fit the parameters (module docstring); ``swing_delivery(player)`` gives the simulated
-    delivery (SI, 7)."""
+    delivery (SI, 7); ``prefetch(players)`` is told each Jacobian's players before they are
+    swung (:class:`DeliveryFunction`)."""
     params = parameters_of(declared_params)
     target, scales = table.mean, loss_scales(table, accuracy)
-    f = DeliveryFunction(swing_delivery, player_json, params, max_swings)
+    f = DeliveryFunction(swing_delivery, player_json, params, max_swings, prefetch)
     x0 = np.array([p.initial for p in params])
     lower, upper = np.array([p.lower for p in params]), np.array([p.upper for p in params])
     state: dict[str, Any] = {"calls": 0}

@@ -9,8 +9,10 @@ seeded, and the report holds no time stamp.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import math
+import tempfile
 from dataclasses import dataclass
 from importlib import resources
 from typing import Any
@@ -34,17 +36,21 @@ from interchange.fitting.evaluate import (
     outcome_of,
 )
 from interchange.fitting.recommend import objective_value, recommendation
-from interchange.fitting.sensitivity import DEFAULT_STEPS, gradients
+from interchange.fitting.sensitivity import DEFAULT_STEPS, gradient_clubs, gradients
 from interchange.fitting.session import ResolvedSession
 from interchange.fitting.shots import WIRE_FACTORS, ShotTable, shot_table
 from interchange.swing.api import SWING_SEGMENTS
+from interchange.swing.cache import SwingCache
+from interchange.swing.prefetch import SwingPrefetcher, SwingRequest
+from interchange.swing.simulate import RECORD_IMPACT, SwingOptions
 from interchange.wire.models._mapping import thaw
 from interchange.wire.models.fitting_document import FittingDocument
 from interchange.wire.models.fitting_report import FittingReport
 from interchange.wire.models.fitting_session import QUANTITIES
 from interchange.wire.models.player import Player
 
-__all__ = ["FittingRun", "run_calibration", "run_report", "variability_covariance",
+__all__ = ["FittingRun", "run_calibration", "run_report", "calibrate_session",
+           "variability_covariance",
            "DEFAULT_SHOTS", "session_settings"]
 
 DEFAULT_SHOTS = 10_000
@@ -79,25 +85,57 @@ def session_settings(resolved: ResolvedSession) -> SessionSettings:
         seed=int(s.seed), max_swings=int(cal.max_swings) if cal and cal.max_swings else 120)
 
 
-def _case(resolved: ResolvedSession, settings: SessionSettings, player) -> SwingCase:
+#: The calibration reads each swing's delivery alone: its swings record only the impact.
+CALIBRATION_OPTIONS = SwingOptions(record=RECORD_IMPACT)
+
+
+def _case(resolved: ResolvedSession, settings: SessionSettings, player,
+          cache: SwingCache | None = None, options: SwingOptions | None = None) -> SwingCase:
     return swing_case(resolved.baseline.doc, player, settings.backend, settings.segments,
-                      document_name=resolved.baseline.ref)
+                      options, document_name=resolved.baseline.ref, cache=cache)
 
 
-def run_calibration(resolved: ResolvedSession, settings: SessionSettings | None = None
-                    ) -> Calibration:
-    """The player fitted to the session's shots (:mod:`interchange.fitting.calibration`)."""
+def _requests(resolved: ResolvedSession, settings: SessionSettings, case: SwingCase | None,
+              players: list[Player], docs: list[FittingDocument]) -> list[SwingRequest]:
+    """The swings from the top of the backswing of each player with the baseline club (the
+    calibration's), or of each club with the case's player and settings (the report's)."""
+    from interchange.backends.base import get_backend
+    from interchange.swing.rig import swing_club_model, swing_tree
+    from interchange.swing.simulate import swing_settings
+
+    backend = get_backend(settings.backend)
+    if case is None:
+        doc = resolved.baseline.doc
+        model = swing_club_model(doc, settings.segments)
+        return [SwingRequest(settings.backend, p, model, doc.head.nominal_loft_rad,
+                             CALIBRATION_OPTIONS, swing_settings(backend, swing_tree(p, model)))
+                for p in players]
+    return [SwingRequest(settings.backend, case.player, swing_club_model(d, case.segments),
+                         d.head.nominal_loft_rad, case.options, case.settings) for d in docs]
+
+
+def run_calibration(resolved: ResolvedSession, settings: SessionSettings | None = None,
+                    cache: SwingCache | None = None,
+                    prefetcher: SwingPrefetcher | None = None) -> Calibration:
+    """The player fitted to the session's shots (:mod:`interchange.fitting.calibration`);
+    ``cache``: where its swings are looked up and stored (:mod:`interchange.swing.cache`);
+    ``prefetcher``: computes each Jacobian's swings ahead in parallel into that cache."""
     settings = settings or session_settings(resolved)
     cal = resolved.session.calibration
     table = shot_table(resolved.session)
 
     def simulated(player: Player) -> np.ndarray:
-        return delivery_vector(_case(resolved, settings, player).run)
+        return delivery_vector(_case(resolved, settings, player, cache,
+                                     CALIBRATION_OPTIONS).run)
+
+    def prefetch(players: list[Player]) -> None:
+        if prefetcher is not None:
+            prefetcher.prefetch(_requests(resolved, settings, None, players, []))
     declared = cal.parameters if cal else None
     try:
         return calibrate(simulated, wire.to_json(resolved.player), table, declared,
                          thaw(cal.monitor_accuracy) if cal and cal.monitor_accuracy else None,
-                         settings.max_swings)
+                         settings.max_swings, prefetch)
     except InterchangeError as exc:
         hint = ("" if declared is not None else " (the default parameters name the bundled "
                 "player's control profiles; declare /calibration/parameters for another)")
@@ -190,13 +228,47 @@ def _reduction_pct(baseline_m: float, chosen_m: float) -> float:
     return 0.0 if baseline_m <= 0.0 else 100.0 * (1.0 - chosen_m / baseline_m)
 
 
-def run_report(resolved: ResolvedSession, calibration: Calibration | None = None) -> FittingRun:
-    """The whole session (module docstring)."""
+def run_report(resolved: ResolvedSession, calibration: Calibration | None = None,
+               cache: SwingCache | None = None, jobs: int = 1) -> FittingRun:
+    """The whole session (module docstring). ``cache``: where every swing of it — the
+    calibration's, each club's, each gradient's — is looked up and stored
+    (:mod:`interchange.swing.cache`); ``jobs`` > 1 computes the independent swings (each
+    Jacobian's, the clubs' and their gradients') ahead in that many worker processes
+    (:mod:`interchange.swing.prefetch`; a temporary cache when none is given). The report is
+    the same, to the byte, whatever the cache and the jobs."""
+    with _swinging(cache, jobs) as (swings, prefetcher):
+        return _report(resolved, calibration, swings, prefetcher)
+
+
+def calibrate_session(resolved: ResolvedSession, cache: SwingCache | None = None,
+                      jobs: int = 1) -> Calibration:
+    """:func:`run_calibration` with its Jacobians' swings computed ahead in ``jobs`` worker
+    processes (as :func:`run_report` does)."""
+    with _swinging(cache, jobs) as (swings, prefetcher):
+        return run_calibration(resolved, None, swings, prefetcher)
+
+
+@contextlib.contextmanager
+def _swinging(cache: SwingCache | None, jobs: int):
+    """(the cache, the prefetcher or None): with jobs > 1 the workers need a cache to put
+    their swings in, so a run without one gets a temporary one, removed afterwards."""
+    if jobs <= 1:
+        yield cache, None
+        return
+    with contextlib.ExitStack() as stack:
+        if cache is None:
+            cache = SwingCache(stack.enter_context(
+                tempfile.TemporaryDirectory(prefix="interchange-swings-")))
+        yield cache, stack.enter_context(SwingPrefetcher(cache, jobs))
+
+
+def _report(resolved: ResolvedSession, calibration: Calibration | None,
+            cache: SwingCache | None, prefetcher: SwingPrefetcher | None) -> FittingRun:
     settings = session_settings(resolved)
     session = resolved.session
     table = shot_table(session)
-    calibration = calibration or run_calibration(resolved, settings)
-    case = _case(resolved, settings, calibration.player)
+    calibration = calibration or run_calibration(resolved, settings, cache, prefetcher)
+    case = _case(resolved, settings, calibration.player, cache)
     air, contact = resolved.air(), default_contact_data()
     cov, cov_source = variability_covariance(resolved, table)
     delta = deviations(cov, settings.shots, settings.seed)
@@ -209,15 +281,22 @@ def run_report(resolved: ResolvedSession, calibration: Calibration | None = None
             if value:
                 steps[key] = float(value)
 
-    def shoot(doc: FittingDocument) -> dict[str, float]:
-        run = counterfactual_run(case, doc)
-        shot = swing_shot(doc, run, contact)
-        flight = fly(shot.impact.ball_velocity_m_s, shot.impact.ball_spin_rad_s, air, contact,
+    def shoot(docs: list[FittingDocument]) -> list[dict[str, float]]:
+        """Each club's counterfactual swing and impact, then all their flights as one batch
+        (each row of a batch is flown as it would be alone: the same numbers to the bit)."""
+        shots = [swing_shot(doc, counterfactual_run(case, doc), contact) for doc in docs]
+        flight = fly(np.array([s.impact.ball_velocity_m_s for s in shots]),
+                     np.array([s.impact.ball_spin_rad_s for s in shots]), air, contact,
                      settings.aero_model)
-        return {"carry_m": float(flight.result.carry_m[0]),
-                "spin_rpm": shot.launch.spin_rad_s * RPM_PER_RAD_S,
-                "launch_deg": math.degrees(shot.launch.launch_angle_rad)}
+        return [{"carry_m": float(flight.result.carry_m[i]),
+                 "spin_rpm": shot.launch.spin_rad_s * RPM_PER_RAD_S,
+                 "launch_deg": math.degrees(shot.launch.launch_angle_rad)}
+                for i, shot in enumerate(shots)]
 
+    if prefetcher is not None:  # every club's swing and its gradients' six, ahead
+        docs = [club.doc for club in resolved.clubs if club is not resolved.baseline]
+        docs += [d for club in resolved.clubs for d in gradient_clubs(club.doc, steps)]
+        prefetcher.prefetch(_requests(resolved, settings, case, [], docs))
     outcomes: dict[str, ClubOutcome] = {}
     rows, details = [], {}
     for club in resolved.clubs:

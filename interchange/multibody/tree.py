@@ -210,13 +210,24 @@ class MultibodyTree:
         for frame in self.frames:
             if frame.body != WORLD and frame.body not in seen:
                 raise ModelError(f"frame {frame.name!r}: unknown body {frame.body!r}")
-        coordinates = self.coordinates()
-        for what, values in (("coordinate", [c.name for c in coordinates]),
-                             ("input", [c.input for c in coordinates if c.input is not None])):
+        rows = []
+        for joint in self.joints:
+            for i, name in enumerate(joint.coordinate_names()):
+                rows.append(Coordinate(name, joint.name, i, float(joint.stiffness_nm_rad[i]),
+                                       float(joint.damping_nms_rad[i]), joint.inputs[i]))
+        for what, values in (("coordinate", [c.name for c in rows]),
+                             ("input", [c.input for c in rows if c.input is not None])):
             repeated = sorted({v for v in values if values.count(v) > 1})
             if repeated:
                 raise ModelError(f"{what} names must be unique ({', '.join(repeated)} repeated)")
+        # Derived once (the tree is immutable): plants read these at every sample.
         object.__setattr__(self, "_index", seen)
+        object.__setattr__(self, "_coordinates", tuple(rows))
+        object.__setattr__(self, "_inputs", {c.input: i for i, c in enumerate(rows)
+                                             if c.input is not None})
+        object.__setattr__(self, "_frames", {f.name: f for f in self.frames})
+        object.__setattr__(self, "_free", next((i for i, j in enumerate(self.joints)
+                                                if j.kind == FREE), None))
 
     # ---------------------------------------------------------------- lookup
     def body_index(self, name: str) -> int:
@@ -232,32 +243,24 @@ class MultibodyTree:
         return self.body_index(self.joints[body].parent)
 
     def frame(self, name: str) -> Frame:
-        for frame in self.frames:
-            if frame.name == name:
-                return frame
-        raise ModelError(f"no frame {name!r} in tree {self.name!r}; frames: "
-                         f"{', '.join(f.name for f in self.frames) or 'none'}")
+        try:
+            return self._frames[name]  # type: ignore[attr-defined]
+        except KeyError:
+            raise ModelError(f"no frame {name!r} in tree {self.name!r}; frames: "
+                             f"{', '.join(f.name for f in self.frames) or 'none'}") from None
 
     @property
     def free_joint(self) -> int | None:
         """Index of the body on the free joint, if any."""
-        for i, joint in enumerate(self.joints):
-            if joint.kind == FREE:
-                return i
-        return None
+        return self._free  # type: ignore[attr-defined]
 
     # ---------------------------------------------------------------- coordinates
     def coordinates(self) -> list[Coordinate]:
-        rows = []
-        for joint in self.joints:
-            for i, name in enumerate(joint.coordinate_names()):
-                rows.append(Coordinate(name, joint.name, i, float(joint.stiffness_nm_rad[i]),
-                                       float(joint.damping_nms_rad[i]), joint.inputs[i]))
-        return rows
+        return list(self._coordinates)  # type: ignore[attr-defined]
 
     @property
     def coordinate_count(self) -> int:
-        return sum(j.coordinate_count for j in self.joints)
+        return len(self._coordinates)  # type: ignore[attr-defined]
 
     def coordinate_offsets(self) -> list[int]:
         """Index of each joint's first coordinate in the tree's coordinate vector."""
@@ -275,7 +278,7 @@ class MultibodyTree:
 
     def inputs(self) -> dict[str, int]:
         """Input name → coordinate index of each actuated axis."""
-        return {c.input: i for i, c in enumerate(self.coordinates()) if c.input is not None}
+        return dict(self._inputs)  # type: ignore[attr-defined]
 
     @property
     def total_mass_kg(self) -> float:

@@ -177,8 +177,8 @@ def _results(task: Task) -> dict[str, float]:
 def evaluate_task(task: Task) -> dict[str, Any]:
     """The task's row (:mod:`interchange.sweep.table`): its results, or ``failed`` with the
     error. BLAS runs on one thread, as in ``conform``, so rows do not depend on the worker."""
-    from interchange.conformance.parallel import one_blas_thread
     from interchange.conformance.runner import describe_failure
+    from interchange.processes import one_blas_thread
 
     row: dict[str, Any] = {"point": task.point, "engine": task.engine, "status": "ok",
                            "error": "", "input_sha256": task.key,

@@ -41,6 +41,7 @@ from interchange.club.model import ClubModel
 from interchange.errors import AnalysisError, ModelError, SimulationError
 from interchange.multibody.tree import MultibodyTree
 from interchange.spatial import rotation_about_axis, rotation_vector, shaft_deflection
+from interchange.swing.cache import SwingCache, swing_key
 from interchange.swing.delivery import Delivery, delivery_from_state, face_normal_in_world
 from interchange.swing.rig import GOLFER_COORDINATES, swing_tree
 from interchange.wire.models.player import Player
@@ -48,7 +49,8 @@ from interchange.wire.models.player import Player
 __all__ = ["interpolate_rotation", "SwingOptions", "SwingRun", "SwingPlant", "build_swing_plant",
            "shaft_static_shape", "run_swing", "swing_settings", "SampleGridError",
            "SWING_MAX_STEP_S", "IMPACT_GATE_M", "FACE_HALF_SPAN_M", "BALL",
-           "FIXED_HORIZON", "SwingStart", "ControlHistory", "top_of_backswing_start"]
+           "FIXED_HORIZON", "SwingStart", "ControlHistory", "top_of_backswing_start",
+           "RECORD_ALL", "RECORD_IMPACT"]
 
 #: u(t): the inputs' torques (N·m, by input name) at time t (s from the top of the backswing).
 ControlHistory = Callable[[float], dict[str, float]]
@@ -61,6 +63,12 @@ SWING_MAX_STEP_S = 1e-5
 
 #: The face centre must be this close to the ball's centre when the face plane reaches the ball.
 IMPACT_GATE_M = 0.15
+#: SwingOptions.record: every quantity at every sample, or only what the impact needs.
+RECORD_ALL, RECORD_IMPACT = "all", "impact"
+#: A bound on the face centre's speed (m/s), for the gate within which a run that records only
+#: the impact records everything: wide enough that the sample before the first one inside
+#: IMPACT_GATE_M is always fully recorded.
+_FACE_SPEED_BOUND_M_S = 150.0
 #: A contact point farther than this from the face centre missed the face (a driver's face is
 #: about 90 mm heel to toe and 55 mm high).
 FACE_HALF_SPAN_M = 0.04
@@ -70,17 +78,26 @@ BALL, FIXED_HORIZON = "ball", "fixed_horizon"
 @dataclass(frozen=True)
 class SwingOptions:
     """How a swing is run: the sample (and control) interval, the longest downswing searched,
-    and the impact definition (``ball``, or ``fixed_horizon`` at ``horizon_s``)."""
+    the impact definition (``ball``, or ``fixed_horizon`` at ``horizon_s``), and what is
+    recorded at every sample (``record``): ``"all"``, or ``"impact"`` — only what finding the
+    impact needs (the face centre's position, and the head's state near the ball), for a run
+    whose caller reads the delivery alone (the calibration). The integration, the impact and
+    the delivery are the same, to the bit; the samples far from the ball hold NaN."""
 
     sample_s: float = 2e-4
     horizon_s: float = 0.6
     impact: str = BALL
+    record: str = RECORD_ALL
 
     def __post_init__(self) -> None:
         if not (self.sample_s > 0 and self.horizon_s > self.sample_s):
             raise ModelError("a swing needs sample_s > 0 and horizon_s > sample_s")
         if self.impact not in (BALL, FIXED_HORIZON):
             raise ModelError(f"impact must be {BALL!r} or {FIXED_HORIZON!r}")
+        if self.record not in (RECORD_ALL, RECORD_IMPACT):
+            raise ModelError(f"record must be {RECORD_ALL!r} or {RECORD_IMPACT!r}")
+        if self.record == RECORD_IMPACT and self.impact != BALL:
+            raise ModelError("record = 'impact' finds the ball contact: it needs impact 'ball'")
 
 
 @dataclass(frozen=True)
@@ -250,21 +267,36 @@ def run_swing(backend: Backend, player: Player, model: ClubModel, loft_rad: floa
               settings: NumericalSettings | None = None,
               tree_edit: Callable[[MultibodyTree], MultibodyTree] | None = None,
               start: SwingStart | Callable[[SwingPlant], SwingStart] | None = None,
-              controls: ControlHistory | None = None) -> SwingRun:
+              controls: ControlHistory | None = None, cache: SwingCache | None = None
+              ) -> SwingRun:
     """Swing ``model`` with ``player`` in ``backend`` (module docstring). ``start`` is the state
     the run starts from (or a function of the built plant giving it; default: the top of the
     backswing, :func:`top_of_backswing_start`) and ``controls`` the torques (default: the
-    player's u(t)); the counterfactuals change them."""
+    player's u(t)); the counterfactuals change them. ``cache``: a swing from the top with the
+    player's own torques and no tree edit is looked up there first, and stored there
+    (:mod:`interchange.swing.cache`; the same run to the bit)."""
     options = options or SwingOptions()
+    key = None
+    if (cache is not None and tree_edit is None and controls is None
+            and start in (None, top_of_backswing_start)):
+        settings = settings or swing_settings(backend, swing_tree(player, model))
+        key = swing_key(backend.name, backend.version(), player, model, loft_rad, options,
+                        settings)
+        hit = cache.get(key)
+        if hit is not None:
+            return hit
     plant = build_swing_plant(backend, player, model, loft_rad, settings, tree_edit)
     try:
         if start is None:
             start = top_of_backswing_start
         if callable(start):
             start = start(plant)
-        return _run(backend, plant, options, start, controls or player.controls.values)
+        run = _run(backend, plant, options, start, controls or player.controls.values)
     finally:
         plant.tree_plant.close()
+    if key is not None:
+        cache.put(key, run)
+    return run
 
 
 class SampleGridError(ModelError):
@@ -331,28 +363,46 @@ def _run(backend: Backend, plant: SwingPlant, options: SwingOptions, start: Swin
     work = dissipated = 0.0
     previous_v = previous_loss = None
     impact_k = None
+    lean = options.record == RECORD_IMPACT
+    record_gate = IMPACT_GATE_M + 2.0 * _FACE_SPEED_BOUND_M_S * dt
+    unrecorded = {"cg": np.full(3, np.nan), "rotation": np.full((3, 3), np.nan),
+                  "omega": np.full(3, np.nan), "v_cg": np.full(3, np.nan),
+                  "v_face_centre": np.full(3, np.nan), "deflection": np.full(3, np.nan),
+                  "tip_rotation": np.full((3, 3), np.nan), "lead_slope": np.nan}
 
     def sample(t: float, u: np.ndarray) -> None:
         """Record the state; ``u`` is the torque held over the interval that ends here (the
         trapezoid of u·q̇ over it)."""
         nonlocal work, dissipated, previous_v, previous_loss
-        state = plant.head_state()
+        state = None
+        if lean:
+            face = tp.frame_pose("face_centre").translation
+            if np.linalg.norm(face - ball) < record_gate:
+                state = plant.head_state()
+            else:
+                state = {**unrecorded, "face_centre": face}
+        else:
+            state = plant.head_state()
         q, v = tp.positions(), tp.velocities()
         loss = float(np.sum(damping * v * v))
         if previous_v is not None:
             work += 0.5 * float(u @ (previous_v[input_rows] + v[input_rows])) * dt
             dissipated += 0.5 * (previous_loss + loss) * dt
         previous_v, previous_loss = v, loss
-        energies = tp.energies_j()
         rows["time_s"].append(t)
         rows["positions"].append(q)
         rows["velocities"].append(v)
         for key in ("cg", "rotation", "omega", "v_cg", "face_centre", "v_face_centre",
                     "deflection", "tip_rotation", "lead_slope"):
             rows[key].append(state[key])
-        rows["kinetic"].append(energies["kinetic"])
-        rows["gravitational"].append(energies["gravitational"])
-        rows["elastic"].append(energies["elastic"])
+        if lean:
+            for key in ("kinetic", "gravitational", "elastic"):
+                rows[key].append(np.nan)
+        else:
+            energies = tp.energies_j()
+            rows["kinetic"].append(energies["kinetic"])
+            rows["gravitational"].append(energies["gravitational"])
+            rows["elastic"].append(energies["elastic"])
         rows["work"].append(work)
         rows["dissipated"].append(dissipated)
 

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from interchange import wire
+from interchange.errors import ModelError
 from interchange.spatial import matrices_to_quats
 from interchange.swing.rig import GOLFER_COORDINATES
 from interchange.swing.simulate import SwingRun, interpolate_rotation
@@ -61,7 +62,12 @@ def swing_coordinates(run: SwingRun, document: FittingDocument, player: Player,
 def swing_trajectory_json(run: SwingRun, player_id: str, document: str,
                           coordinates: dict[str, Any] | None = None) -> dict[str, Any]:
     """The run's trajectory as wire JSON (not yet validated); ``coordinates``
-    (:func:`swing_coordinates`) go into ``extensions.interchange``."""
+    (:func:`swing_coordinates`) go into ``extensions.interchange``. A run that recorded only
+    its impact (``SwingOptions.record = "impact"``) has no trajectory to give."""
+    if run.options.record != "all":
+        raise ModelError(f"this swing recorded only its impact (record = "
+                         f"{run.options.record!r}): it has no trajectory; swing it with "
+                         "record = 'all'")
     keep, i, w = _impact_rows(run)
     times = np.append(run.time_s[keep] - run.impact_time_s, 0.0)
 

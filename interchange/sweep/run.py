@@ -136,18 +136,25 @@ def _stop_local(client, cluster, interrupted: bool) -> None:
         if cluster is not None:
             cluster.close()
         return
-    with sigint_deferred():
-        if cluster is not None:
-            for nanny in list(getattr(cluster, "workers", {}).values()):
-                pid = getattr(getattr(nanny, "process", None), "pid", None)
-                if pid:
-                    with contextlib.suppress(OSError):
-                        os.kill(pid, signal.SIGKILL)
-        with contextlib.suppress(Exception):
-            client.close(timeout=1)
-        if cluster is not None:
+    # The scheduler (in this process) logs every connection the kill breaks, with tracebacks:
+    # the command says one line instead.
+    previous = logging.root.manager.disable
+    logging.disable(logging.CRITICAL)
+    try:
+        with sigint_deferred():
+            if cluster is not None:
+                for nanny in list(getattr(cluster, "workers", {}).values()):
+                    pid = getattr(getattr(nanny, "process", None), "pid", None)
+                    if pid:
+                        with contextlib.suppress(OSError):
+                            os.kill(pid, signal.SIGKILL)
             with contextlib.suppress(Exception):
-                cluster.close(timeout=1)
+                client.close(timeout=1)
+            if cluster is not None:
+                with contextlib.suppress(Exception):
+                    cluster.close(timeout=1)
+    finally:
+        logging.disable(previous)
 
 
 def _ship(client, folder: Path) -> None:

@@ -302,11 +302,17 @@ def _check_files(values: dict[str, str | None], sources: dict[str, str]) -> None
 
 
 def _ssl_error(exc: BaseException) -> ssl.SSLError | None:
+    """The TLS failure behind ``exc``: an ``ssl.SSLError`` in its chain, or one that Dask has
+    turned into the text of its own error (a refused client certificate arrives either way,
+    depending on which side of the handshake notices first)."""
     seen: set[int] = set()
     current: BaseException | None = exc
     while current is not None and id(current) not in seen:
         if isinstance(current, ssl.SSLError):
             return current
+        text = str(current)
+        if "[SSL:" in text or "SSLError" in text:
+            return ssl.SSLError(text)
         seen.add(id(current))
         current = current.__cause__ or current.__context__
     return None

@@ -1,9 +1,18 @@
-"""Shared fixtures: the bundled examples, a JSON-pointer editor and a crafted-club builder."""
+"""Shared fixtures and the test tiers: the bundled examples, a JSON-pointer editor, a
+crafted-club builder, the engines a test runs on, and ``--full``.
+
+**Two tiers** (docs/testing.md). ``python -m pytest`` runs the fast tier: every capability,
+on MuJoCo with DART as its cross-engine partner, in minutes. ``python -m pytest --full`` (CI)
+runs everything: the other engines, the whole planted-defect matrix, the install tests. A test
+or a parameter marked ``full`` is left out of the fast tier (deselected, counted in pytest's
+summary); :func:`engine_params` marks the engines outside the fast tier's pair.
+"""
 
 from __future__ import annotations
 
 import copy
 import json
+import os
 from importlib import resources
 from typing import Any
 
@@ -14,6 +23,68 @@ from interchange.wire.formats import FORMATS
 #: Each engine backend and the module that must import for it to run.
 ENGINE_MODULES = {"mujoco": "mujoco", "drake": "pydrake", "dart": "dartpy",
                   "pybullet": "pybullet", "opensim": "opensim"}
+#: The engines the fast tier runs: MuJoCo, with DART (the other first-order engine, the
+#: fastest) where a second engine is compared.
+FAST_ENGINES = ("mujoco", "dart")
+
+
+def engine_params(names=None, fast: tuple[str, ...] = FAST_ENGINES) -> list:
+    """pytest parameters, one per engine of ``names`` (default: all five), those outside
+    ``fast`` marked ``full``."""
+    return [pytest.param(name, id=name, marks=() if name in fast else pytest.mark.full)
+            for name in (names if names is not None else ENGINE_MODULES)]
+
+
+def pytest_addoption(parser) -> None:
+    parser.addoption("--full", action="store_true", default=False,
+                     help="run the full tier too: every engine, the whole planted-defect "
+                          "matrix, the install tests (what CI runs; docs/testing.md)")
+
+
+def _full(config) -> bool:
+    return bool(config.getoption("--full")) or os.environ.get("INTERCHANGE_FULL") == "1"
+
+
+def pytest_configure(config) -> None:
+    from hypothesis import settings
+
+    # This machine's two cores are shared by the engines: a 200 ms deadline per example
+    # would fail a correct test under load; hypothesis's health checks stay on.
+    settings.register_profile("interchange", deadline=None)
+    settings.load_profile("interchange")
+    # The swing cache of the commands that use one (report, calibrate): one per test session,
+    # shared by its tests, its xdist workers (which inherit the environment) and the commands
+    # they start, and never the user's own ~/.cache.
+    if "INTERCHANGE_CACHE" not in os.environ:
+        import tempfile
+
+        os.environ["INTERCHANGE_CACHE"] = tempfile.mkdtemp(prefix="interchange-test-cache-")
+        config._interchange_cache = os.environ["INTERCHANGE_CACHE"]
+
+
+def pytest_unconfigure(config) -> None:
+    made = getattr(config, "_interchange_cache", None)
+    if made:
+        import shutil
+
+        shutil.rmtree(made, ignore_errors=True)
+        os.environ.pop("INTERCHANGE_CACHE", None)
+
+
+def pytest_collection_modifyitems(config, items) -> None:
+    if _full(config):
+        return
+    kept, dropped = [], []
+    for item in items:
+        (dropped if item.get_closest_marker("full") else kept).append(item)
+    if dropped:
+        config.hook.pytest_deselected(items=dropped)
+        items[:] = kept
+
+
+def pytest_report_header(config) -> str:
+    return ("tier: full (every engine, the whole planted-defect matrix)" if _full(config) else
+            "tier: fast (MuJoCo and DART; pytest --full runs everything: docs/testing.md)")
 
 #: Each wire format's bundled example, as its registry record names it.
 EXAMPLE_NAMES = {version: fmt.example for version, fmt in FORMATS.items()}

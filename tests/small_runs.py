@@ -1,6 +1,8 @@
 """Real, small conformance runs for the regression tools' tests: MuJoCo on the modal and the
 driven-torque scenarios (~1 s), archived, with their timings; variants with a perturbed club
-document or a changed step are written as scenario files beside the runs."""
+document or a changed step are written as scenario files beside the runs; and the same run
+recorded at another revision (:func:`at_revision`), which is what a rerun of the same code on
+the same inputs gives, without running it again."""
 
 from __future__ import annotations
 
@@ -49,3 +51,44 @@ def small_run(folder: Path, name: str, revision: str, scenarios: list[str] | Non
     plan = plan_suite(["mujoco"], scenarios=scenarios or list(SMALL), defects=defects)
     run_planned(plan, archive_path=archive, timings_path=timings, revision=revision)
     return archive, timings
+
+
+def at_revision(archive: Path, timings: Path, folder: Path, name: str,
+                revision: str) -> tuple[Path, Path]:
+    """The run archived at ``archive`` as if it had been recorded at git ``revision``: the same
+    blocks (runs and verdicts, to the byte) under another ``interchange`` metadata record,
+    written as ``folder/NAME.mcap`` with its timings (which name the new archive's SHA-256)."""
+    import json
+
+    from interchange.conformance.archive import _write_archive
+    from interchange.conformance.mcap_stream import Block, BlockMessage, scan
+    from interchange.conformance.timings import file_sha256
+
+    kinds = {"swing-sim/delivery-trajectory/v1": "trajectory",
+             "interchange/conformance-result/v1": "result",
+             "interchange/conformance-comparison/v1": "comparison",
+             "foxglove.FrameTransforms": "tf"}
+    with archive.open("rb") as handle:
+        scanned = scan(handle)
+    head = []
+    for m in scanned.metadata:
+        values = dict(m.metadata)
+        if m.name == "interchange":
+            values["git_revision"] = revision
+        if m.name != "status":
+            head.append(("metadata", m.name, values))
+    head += [("attachment", a.name, a.data) for a in scanned.attachments]
+    status = next(dict(m.metadata) for m in scanned.metadata if m.name == "status")
+    blocks = []
+    for marker, messages in scanned.blocks:
+        block = Block(marker["kind"], marker["run"], json.loads(marker["position"]))
+        block.messages = [BlockMessage(c.topic, kinds[s.name], tuple(sorted(c.metadata.items())),
+                                       msg.log_time, msg.data) for s, c, msg in messages]
+        blocks.append(block)
+    out = folder / f"{name}.mcap"
+    _write_archive(out, head, blocks, status)
+    data = json.loads(timings.read_text(encoding="utf-8"))
+    data["archive_sha256"] = file_sha256(out)
+    out_timings = folder / f"{name}.timings.json"
+    out_timings.write_text(json.dumps(data, sort_keys=True), encoding="utf-8")
+    return out, out_timings

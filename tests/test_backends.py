@@ -46,11 +46,9 @@ from interchange.conformance.procedures import (
 from interchange.errors import ModelError
 from interchange.oracles import club_answers as oracles
 from interchange.spatial import rotation_vector
-from tests.conftest import crafted_club, example_json, require_module
+from tests.conftest import ENGINE_MODULES, crafted_club, engine_params, example_json, require_module
 
 EXAMPLE_PATH = resources.files("interchange.wire.examples").joinpath("fitting-document.json")
-ENGINE_MODULES = {"mujoco": "mujoco", "drake": "pydrake", "dart": "dartpy",
-                  "pybullet": "pybullet", "opensim": "opensim"}
 BACKENDS = list(ENGINE_MODULES)
 N = 20
 
@@ -206,7 +204,7 @@ def test_example_club_modes_converge_to_the_fe_oracle(name):
 
 # ------------------------------------------------------------------ free vibration
 
-@pytest.mark.parametrize("name", BACKENDS)
+@pytest.mark.parametrize("name", engine_params())
 def test_free_vibration_rings_at_the_modal_frequency(name):
     """The zero-crossing frequency of lead/lag after a release from a static tip force, over
     1 s (3.4 periods, the second mode superposed), is the engine's own first bending
@@ -220,7 +218,7 @@ def test_free_vibration_rings_at_the_modal_frequency(name):
         modal.bending_x_hz[0], rel=2.3e-3)
 
 
-@pytest.mark.parametrize("name", BACKENDS)
+@pytest.mark.parametrize("name", engine_params())
 def test_torsion_ring_down_frequency_and_declared_numerical_damping(name):
     """Released from a pure tip torque, at the backend's declared step, over 0.5 s: the twist's
     zero-crossing frequency is the engine's torsion frequency (measured +2.1e-4: bending rides
@@ -413,7 +411,7 @@ def _driven(name, doc=None, settings=None):
     return build_plant(backend, model, DrivenRig(doc.grip.length_m), settings)
 
 
-@pytest.mark.parametrize("name", BACKENDS)
+@pytest.mark.parametrize("name", engine_params())
 def test_driven_grip_obeys_the_momentum_balance(name):
     """A free club pushed at the butt: linear momentum = F t; torqued: angular momentum about
     the CoM = τ t. The first-order engines hold it to O(dt): measured 0.24 % (force) and 0.7 %
@@ -445,7 +443,7 @@ def test_mujoco_momentum_error_is_first_order_in_the_step():
     assert 3.5 < errors[0] / errors[1] < 4.5
 
 
-@pytest.mark.parametrize("name", BACKENDS)
+@pytest.mark.parametrize("name", engine_params())
 def test_driven_by_a_time_varying_control(name):
     # u(t) = a torque ramp about z_B held per 10 ms interval: H(t) = Σ τ(t_k) Δt exactly for
     # a rigid body; the flexible club follows to the integrator's first-order error.
@@ -467,7 +465,7 @@ def _spinning_club():
                                        grip_mm=267.0, grip_g=50.0))
 
 
-@pytest.mark.parametrize("name", BACKENDS)
+@pytest.mark.parametrize("name", engine_params())
 def test_a_spinning_club_twists_by_the_quasi_static_integral(name):
     """Torque τ about the shaft at the grip: the club spins up at α = τ / J (J the polar inertia
     of shaft and head; the model gives the grip's rubber no polar inertia), the section at s

@@ -22,9 +22,14 @@ def test_modal_without_backend_is_the_oracle(capsys):
     out = _json(capsys, "modal", EXAMPLE)
     assert out["backend"] is None and out["source"].startswith("finite elements")
     assert len(out["bending_hz"]["x"]) == 2 and len(out["bending_hz"]["y"]) == 2
-    # The lint's number (docs/lint.md): 203.1 cpm in the toe plane, 204.4 toward the face.
-    assert out["bending_cpm"]["y"][0] == pytest.approx(203.14, abs=0.01)
-    assert out["bending_cpm"]["x"][0] == pytest.approx(204.36, abs=0.01)
+    # The lint reads the same oracle: its FREQUENCY finding quotes this number (docs/lint.md;
+    # the value itself is pinned in tests/test_regression_pins.py).
+    from interchange import wire
+    from interchange.wire.lint.fitting_document import lint_fitting_document
+
+    stated = next(f for f in lint_fitting_document(wire.load(EXAMPLE)) if f.code == "FREQUENCY")
+    assert f"{out['bending_cpm']['y'][0]:.1f} cpm" in stated.message
+    assert out["bending_cpm"]["x"][0] > out["bending_cpm"]["y"][0]  # stiffer toward the face
     assert out["torsion_cpm"][0] == pytest.approx(60 * out["torsion_hz"][0], rel=1e-15)
 
 

@@ -13,8 +13,11 @@ import pytest
 from interchange.cli import main
 from interchange.conformance.record import read_run
 from interchange.conformance.regression import compare_runs, load_regression_budgets
+from tests.conftest import require_module
 from tests.small_runs import small_run, variant_scenarios
-from tests.test_backends import require_module
+
+#: Its module fixtures are computed once: on one xdist worker (docs/testing.md).
+pytestmark = pytest.mark.xdist_group("compare")
 
 
 @pytest.fixture(scope="module")

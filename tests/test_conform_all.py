@@ -15,10 +15,11 @@ import pytest
 from interchange.backends.base import REGISTRY
 from interchange.cli import main
 from interchange.conformance.budgets import load_budgets
-from tests.conftest import require_module
+from tests.conftest import ENGINE_MODULES, require_module
 
-ENGINE_MODULES = {"mujoco": "mujoco", "drake": "pydrake", "dart": "dartpy",
-                  "pybullet": "pybullet", "opensim": "opensim"}
+#: The whole module is in the full tier (docs/testing.md).
+pytestmark = [pytest.mark.full, pytest.mark.xdist_group("conform_all")]
+
 #: Quantities whose true value is zero (a pure torque's linear momentum): their references are
 #: integration residues, so a zero signal is the right answer, not a defect to catch.
 ZERO_TRUTH = {("driven_torque", "linear_momentum")}
@@ -35,7 +36,6 @@ def full_run():
     return status, json.loads(out.getvalue())
 
 
-@pytest.mark.slow
 def test_every_verdict_is_within_budget(full_run):
     status, out = full_run
     failed = [v for v in out["verdicts"] if not v["pass"]]
@@ -43,7 +43,6 @@ def test_every_verdict_is_within_budget(full_run):
     assert out["backends"] == list(REGISTRY) and out["skipped_backends"] == []
 
 
-@pytest.mark.slow
 def test_every_budget_entry_is_exercised_and_sized_from_its_error(full_run):
     _, out = full_run
     budgets = load_budgets()
@@ -62,7 +61,6 @@ def test_every_budget_entry_is_exercised_and_sized_from_its_error(full_run):
                                     f"(this run: {use['worst']:.4g})"
 
 
-@pytest.mark.slow
 def test_no_budget_passes_a_signal_stuck_at_zero(full_run):
     _, out = full_run
     for v in out["verdicts"]:

@@ -16,6 +16,9 @@ from interchange.backends import base
 from interchange.cli import main
 from tests.conftest import require_module
 
+#: Its module fixtures are computed once: on one xdist worker (docs/testing.md).
+pytestmark = pytest.mark.xdist_group("conform_cli")
+
 SCHEMAS = Path(__file__).resolve().parent.parent / "schemas"
 EXAMPLE = resources.files("interchange.wire.examples").joinpath("fitting-document.json")
 

@@ -22,6 +22,9 @@ from interchange.multibody.kinematics import body_poses, frame_poses
 from interchange.trajectories.coordinates import read_coordinates
 from tests.conftest import require_module
 
+#: Its module fixtures are computed once: on one xdist worker (docs/testing.md).
+pytestmark = pytest.mark.xdist_group("convert")
+
 FLOAT32 = 2.0 ** -24
 # float32 of a value scaled to mm, then ÷ 1000: two more float64 roundings
 FLOAT32_BOUND = FLOAT32 * (1 + 1e-12) + 4 * 2.0 ** -53
@@ -485,6 +488,7 @@ def test_csv_cut_at_a_line_end(work, via_csv, capsys):
     _refused(capsys, bad, work / "cut.json", "# rows", "truncated")
 
 
+@pytest.mark.full  # 65 536 samples to validate: 20 s
 def test_c3d_limits_are_refused_before_writing(work, capsys):
     """C3D counts frames in 16 bits and ezc3d analog channels in 8: a trajectory beyond either
     is refused (it would be truncated, or unreadable), with no file left."""

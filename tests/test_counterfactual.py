@@ -23,7 +23,7 @@ from interchange.club.candidates import with_head_mass, with_tip_stiffness
 from interchange.counterfactual.forward import UNCOCK, forward_counterfactual, release_of
 from interchange.errors import ModelError
 from interchange.swing.rig import GOLFER_COORDINATES
-from tests.conftest import ENGINE_MODULES
+from tests.conftest import ENGINE_MODULES, engine_params
 from tests.swing_cases import example_case, example_document
 
 ENGINES = list(ENGINE_MODULES)
@@ -37,7 +37,7 @@ def _zero_everywhere(data) -> bool:
     return data == 0.0
 
 
-@pytest.mark.parametrize("backend", ENGINES)
+@pytest.mark.parametrize("backend", engine_params())
 def test_a_club_against_itself_is_exactly_zero(backend):
     result = forward_counterfactual(example_case(backend), example_document())
     data = result.to_json()
@@ -47,7 +47,7 @@ def test_a_club_against_itself_is_exactly_zero(backend):
     np.testing.assert_array_equal(result.candidate.positions, result.baseline.positions)
 
 
-@pytest.mark.parametrize("backend", ENGINES)
+@pytest.mark.parametrize("backend", engine_params())
 def test_a_club_against_itself_is_exactly_zero_from_the_uncocking_too(backend):
     result = forward_counterfactual(example_case(backend), example_document(), UNCOCK)
     data = result.to_json()
@@ -59,17 +59,18 @@ def test_a_club_against_itself_is_exactly_zero_from_the_uncocking_too(backend):
         assert _zero_everywhere(data["baseline_restart"]["delta_delivery"])
 
 
-@pytest.mark.parametrize("backend", ENGINES)
+@pytest.mark.parametrize("backend", engine_params())
 def test_a_heavier_head_arrives_later_and_slower(backend):
     heavy = with_head_mass(example_document(), 10.0)
     result = forward_counterfactual(example_case(backend), heavy)
     delta = result.to_json()
-    # Measured on every engine: +1.97 ms, −0.278 m/s (docs/counterfactual.md).
-    assert 1.5e-3 < delta["delta_impact_time_s"] < 2.5e-3
-    assert -0.35 < delta["delta_delivery"]["clubhead_speed_mps"] < -0.2
+    # The same torques on 10 g more at the head: later and slower (the numbers are pinned in
+    # tests/test_regression_pins.py: +1.97 ms, −0.278 m/s, docs/counterfactual.md).
+    assert delta["delta_impact_time_s"] > 0.0
+    assert delta["delta_delivery"]["clubhead_speed_mps"] < 0.0
 
 
-@pytest.mark.parametrize("backend", ENGINES)
+@pytest.mark.parametrize("backend", engine_params())
 def test_a_stiffer_tip_adds_less_loft_from_the_lead_bend(backend):
     stiff = with_tip_stiffness(example_document(), 1.5, 900.0)
     result = forward_counterfactual(example_case(backend, steady=True), stiff)

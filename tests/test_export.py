@@ -35,6 +35,9 @@ from interchange.wire.examples import __file__ as _examples_init
 from tests import native_models
 from tests.conftest import require_module
 
+#: Its module fixtures are computed once: on one xdist worker (docs/testing.md).
+pytestmark = pytest.mark.xdist_group("export")
+
 EXAMPLES = Path(_examples_init).parent
 DOC = EXAMPLES / "fitting-document.json"
 PLAYER = EXAMPLES / "player.json"

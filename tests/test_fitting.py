@@ -8,7 +8,6 @@ from __future__ import annotations
 import copy
 import json
 import math
-import os
 import subprocess
 import sys
 from dataclasses import replace
@@ -32,7 +31,11 @@ from interchange.fitting.dispersion import (
     sample_heads,
 )
 from interchange.fitting.shots_csv import import_shots
+from tests.browser import browser, pixels_near
 from tests.conftest import example_json
+
+#: Its module fixtures are computed once: on one xdist worker (docs/testing.md).
+pytestmark = pytest.mark.xdist_group("fitting")
 
 FS = "golf-club/fitting-session/v1"
 DOC = wire.load_example("golf-club/fitting-document/v1")
@@ -335,17 +338,22 @@ def test_calibration_recovers_a_planted_player():
     """Shots from the bundled player with known parameters (plus seeded scatter): the fit
     finds each parameter within three of the standard errors it reports, and reports them
     identified."""
+    from interchange.backends.base import get_backend
     from interchange.fitting.calibration import apply_parameters, calibrate, parameters_of
     from interchange.fitting.evaluate import delivery_vector
     from interchange.fitting.shots import ShotTable
-    from interchange.swing.api import default_player, swing
+    from interchange.swing.api import default_player
+    from interchange.swing.rig import swing_club_model
+    from interchange.swing.simulate import RECORD_IMPACT, SwingOptions, run_swing
     pytest.importorskip("mujoco")
     player = wire.to_json(default_player())
     params = parameters_of(None)
     truth = np.array([1.03, -3.0, 6.0, 4.0, -50.0, 4.0])
+    model, engine = swing_club_model(DOC, 4), get_backend("mujoco")
 
-    def simulated(p):
-        return delivery_vector(swing(DOC, p, "mujoco", 4).run)
+    def simulated(p):  # the delivery alone, as the report's calibration swings it
+        return delivery_vector(run_swing(engine, p, model, DOC.head.nominal_loft_rad,
+                                         SwingOptions(record=RECORD_IMPACT)))
     centre = simulated(apply_parameters(player, params, truth))
     sigma = np.array([0.8, math.radians(1.0), math.radians(1.2), math.radians(1.0),
                       math.radians(1.0), 0.008, 0.006])
@@ -392,9 +400,10 @@ def small_report(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("report")
     session = _small_session(tmp)
     outputs = []
-    for i in range(2):   # two processes
+    for i in range(2):   # two processes: the first computes every swing, the second reads them
         out = tmp / f"report{i}.json"
-        args = [sys.executable, "-m", "interchange", "report", str(session), "-o", str(out)]
+        args = [sys.executable, "-m", "interchange", "report", str(session), "-o", str(out),
+                "--cache", str(tmp / "swings")]
         if i == 0:
             args += ["--html", str(tmp / "report.html")]
         done = subprocess.run(args, capture_output=True, text=True, timeout=900)
@@ -404,8 +413,11 @@ def small_report(tmp_path_factory):
 
 
 def test_report_validates_and_two_processes_give_the_same_bytes(small_report):
+    """Two processes, the first computing every swing and the second reading them all from the
+    swing cache, write the same bytes (the cache changes no number)."""
     tmp, (first, second) = small_report
     assert first == second
+    assert len(list((tmp / "swings").rglob("*.npz"))) > 20
     model = wire.loads(first.decode("utf-8"), "report")
     assert [c.club_config_ref for c in model.candidates] == ["own_driver_D2", "loft_plus1"]
     ext = json.loads(first)["extensions"]["interchange"]
@@ -429,7 +441,17 @@ def test_report_validates_and_two_processes_give_the_same_bytes(small_report):
     assert model.recommendation.confidence_level == conf["probability"]
     assert conf["compared_with"] != conf["recommended"]
     assert conf["compared_with"] in ("own_driver_D2", "loft_plus1")
-    assert 0.0 <= conf["paired_probability"] <= 1.0
+    # P(one shot of the recommended club carries farther than one of the other) from the
+    # report's own carry means and 95 % half-widths, as two normals (σ = half-width / 1.96):
+    # the Monte Carlo's probability is within 0.05 of it (the carries are near normal; the
+    # closed form itself is tested above on synthetic ensembles)
+    rows = {c["club_config_ref"]: c["trajectory_dispersion_95ci"]
+            for c in json.loads(first)["candidate_comparison"]}
+    a, b = rows[conf["recommended"]], rows[conf["compared_with"]]
+    sigma = math.hypot(a["carry_dispersion_m"], b["carry_dispersion_m"]) / 1.959964
+    expected = norm.cdf((a["mean_carry_m"] - b["mean_carry_m"]) / sigma)
+    assert conf["unbounded_probability"] == pytest.approx(expected, abs=0.05)
+    assert conf["unbounded_probability"] > 0.5  # the recommended club carries farther
 
 
 def test_gradient_signs_are_the_physics(small_report):
@@ -441,13 +463,48 @@ def test_gradient_signs_are_the_physics(small_report):
         g = c["sensitivity_gradients"]
         assert g["dSpin_dLoft_rpm_per_deg"] > 0
         assert 0 < g["dLaunch_dLoft_deg_per_deg"] < 1
-        assert g["dCarry_dShaftEI_m_per_unit"] == pytest.approx(
-            100 * g["dCarry_dShaftEI_m_per_pct"], rel=1e-12)
     # the loft candidate's delivery has more dynamic loft than the baseline's (+1° at the hosel)
     base, loft = json.loads(first)["candidate_comparison"]
     change = (loft["delivery_at_impact"]["dynamic_loft_deg"]
               - base["delivery_at_impact"]["dynamic_loft_deg"])
     assert 0.7 < change < 1.3
+
+
+def test_the_gradients_are_central_differences_of_what_they_shoot():
+    """gradients() on a club whose shot is a known function of its changes: carry 180 + 2.5 ×
+    (head mass, g) + 40 κ² (EI × (1 + κ)); spin 2600 + 310 × (hosel loft, °); launch 10 +
+    0.62 × loft. Central differences are exact for a linear term and for κ² at κ = 0, so the
+    gradients are the derivatives: 2.5 m/g, 0 m per unit of κ (and per %), 310 rpm/°,
+    0.62 °/°; and the step each reports is the one it used."""
+    from interchange.fitting.sensitivity import DEFAULT_STEPS, gradients
+
+    base_mass = DOC.head.mass_kg * 1e3
+    base_ei = DOC.shaft.profile[0].ei_nm2
+
+    def shoot(docs):
+        out = []
+        for d in docs:
+            mass = d.head.mass_kg * 1e3 - base_mass
+            kappa = d.shaft.profile[0].ei_nm2 / base_ei - 1.0
+            loft = math.degrees(d.hosel_adapter.loft_delta_rad - DOC.hosel_adapter.loft_delta_rad)
+            out.append({"carry_m": 180.0 + 2.5 * mass + 40.0 * kappa ** 2,
+                        "spin_rpm": 2600.0 + 310.0 * loft, "launch_deg": 10.0 + 0.62 * loft})
+        return out
+    g = gradients(DOC, shoot, DEFAULT_STEPS)
+    r = g["report"]
+    assert r["dCarry_dHeadMass_m_per_g"] == pytest.approx(2.5, rel=1e-9)
+    assert r["dCarry_dShaftEI_m_per_unit"] == pytest.approx(0.0, abs=1e-9)
+    assert r["dCarry_dShaftEI_m_per_pct"] == pytest.approx(0.0, abs=1e-11)
+    assert r["dSpin_dLoft_rpm_per_deg"] == pytest.approx(310.0, rel=1e-9)
+    assert r["dLaunch_dLoft_deg_per_deg"] == pytest.approx(0.62, rel=1e-9)
+    assert g["steps"] == {"head_mass_g": 2.0, "ei_scale": 0.05, "hosel_loft_deg": 0.5}
+
+    def shoot_linear_ei(docs):  # carry 3 m per unit of κ: 0.03 m per % of EI
+        return [{"carry_m": 3.0 * (d.shaft.profile[0].ei_nm2 / base_ei - 1.0), "spin_rpm": 0.0,
+                 "launch_deg": 0.0} for d in docs]
+    r = gradients(DOC, shoot_linear_ei, DEFAULT_STEPS)["report"]
+    assert r["dCarry_dShaftEI_m_per_unit"] == pytest.approx(3.0, rel=1e-9)
+    assert r["dCarry_dShaftEI_m_per_pct"] == pytest.approx(0.03, rel=1e-9)
 
 
 def test_heavier_head_slows_the_counterfactual_swing():
@@ -463,40 +520,6 @@ def test_heavier_head_slows_the_counterfactual_swing():
     assert heavier.impact_time_s > case.run.impact_time_s
 
 
-def _browser():
-    """Debian's chromium driven by Selenium through Debian's chromedriver (both installed by
-    .ci/run; nothing downloaded)."""
-    required = "chromium" in os.environ.get("INTERCHANGE_REQUIRE", "")
-    missing = [p for p in ("/usr/bin/chromium", "/usr/bin/chromedriver") if not Path(p).exists()]
-    try:
-        from selenium import webdriver
-        from selenium.webdriver.chrome.service import Service
-    except ImportError as exc:
-        missing.append(f"selenium ({exc})")
-    if missing:
-        if required:
-            pytest.fail(f"the browser test is required in this run but {missing} are missing")
-        pytest.skip(f"{missing} not installed")
-    os.environ["SE_OFFLINE"] = "true"   # Selenium Manager must not look for a driver online
-    options = webdriver.ChromeOptions()
-    options.binary_location = "/usr/bin/chromium"
-    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic",
-                 "--no-first-run", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--window-size=1200,1600"):
-        options.add_argument(flag)
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
-
-
-def _pixels_near(png: bytes, hex_colour: str, tolerance: float = 0.06) -> int:
-    from io import BytesIO
-
-    import matplotlib.image
-    image = matplotlib.image.imread(BytesIO(png), format="png")[..., :3]
-    rgb = np.array([int(hex_colour[i:i + 2], 16) / 255 for i in (1, 3, 5)])
-    return int((np.abs(image - rgb).max(axis=2) < tolerance).sum())
-
-
 def test_report_page_draws_in_a_headless_browser(small_report):
     """The page is self-contained, renders with no console error, and its landing chart has
     drawn: Plotly's figure holds a scatter and an ellipse per club, and the screenshot of the
@@ -508,7 +531,7 @@ def test_report_page_draws_in_a_headless_browser(small_report):
     text = page.read_text(encoding="utf-8")
     assert "<script src=" not in text and "<link " not in text   # nothing fetched
     clubs = len(json.loads(first)["candidate_comparison"])
-    driver = _browser()
+    driver = browser()
     try:
         driver.get(page.as_uri())
         WebDriverWait(driver, 60).until(lambda d: d.execute_script(
@@ -527,7 +550,7 @@ def test_report_page_draws_in_a_headless_browser(small_report):
     finally:
         driver.quit()
     for colour in ("#1f77b4", "#d62728")[:clubs]:   # the first two clubs' colours
-        assert _pixels_near(chart, colour) > 200, colour
+        assert pixels_near(chart, colour) > 200, colour
 
 
 def test_calibrate_command_reports_the_fit_and_its_identifiability(tmp_path, capsys):

@@ -11,9 +11,12 @@ from pathlib import Path
 import pytest
 
 from interchange.cli import main
-from tests.small_runs import small_run, variant_scenarios
-from tests.test_backends import require_module
-from tests.test_fitting import _browser, _pixels_near
+from tests.browser import browser, pixels_near
+from tests.conftest import require_module
+from tests.small_runs import at_revision, small_run, variant_scenarios
+
+#: Its module fixtures are computed once: on one xdist worker (docs/testing.md).
+pytestmark = pytest.mark.xdist_group("history_dashboard")
 
 RUNS = 52
 #: Run number (1-based) → the planted regression it carries.
@@ -26,7 +29,9 @@ def _time(n: int) -> str:
 
 @pytest.fixture(scope="module")
 def history(tmp_path_factory):
-    """52 small MuJoCo runs added to one store, each at its own revision and hour."""
+    """52 small MuJoCo runs added to one store, each at its own revision and hour: the three
+    planted ones run for real, the clean ones one run recorded at 49 revisions (the bytes a
+    rerun of the same code on the same inputs writes: tests/test_conform_cli.py holds that)."""
     require_module("mujoco")
     tmp = tmp_path_factory.mktemp("history")
     store = tmp / "store"
@@ -34,9 +39,13 @@ def history(tmp_path_factory):
                 "step": {"scenarios": variant_scenarios(tmp / "step", fixed_step_s=2e-5)},
                 "defect": {"defects": ["torsion_stiffness_minus_5pct@mujoco"]}}
     archives = []
+    clean = small_run(tmp, "clean", "0" * 40)  # the 49 clean runs: one run, 49 revisions
     for n in range(1, RUNS + 1):
-        options = variants.get(PLANTED.get(n), {})
-        archive, timings = small_run(tmp, f"run{n:02d}", f"{n:040x}", **options)
+        if n in PLANTED:
+            archive, timings = small_run(tmp, f"run{n:02d}", f"{n:040x}",
+                                         **variants[PLANTED[n]])
+        else:
+            archive, timings = at_revision(*clean, tmp, f"run{n:02d}", f"{n:040x}")
         assert main(["history", "add", str(archive), "--store", str(store), "--timings",
                      str(timings), "--time", _time(n)]) == 0
         archives.append(archive)
@@ -315,7 +324,7 @@ def test_the_dashboard_draws_in_a_headless_browser(history, site, tmp_path):
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import Select, WebDriverWait
     tmp, _store, _archives, _made = history
-    driver = _browser()
+    driver = browser()
     try:
         driver.get((site / "index.html").as_uri())
         WebDriverWait(driver, 90).until(lambda d: d.execute_script(
@@ -355,7 +364,7 @@ def test_the_dashboard_draws_in_a_headless_browser(history, site, tmp_path):
         assert not [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
     finally:
         driver.quit()
-    assert _pixels_near(shot, "#1f77b4") > 200    # MuJoCo's lines drawn in its colour
+    assert pixels_near(shot, "#1f77b4") > 200    # MuJoCo's lines drawn in its colour
     saved = Path(tmp / "dashboard.png")
     assert saved.stat().st_size > 50_000
 

@@ -61,10 +61,12 @@ def test_stl_ascii_binary_obj_and_ply_read_alike(capsys, tmp_path, file_type, su
 
 def test_same_inputs_same_bytes(capsys, block_obj):
     args = ["inertia", str(block_obj), "--units", "mm", "--density", "1000", "--format", "json"]
-    main(args)
+    assert main(args) == 0
     first = capsys.readouterr().out
-    main(args)
+    assert main(args) == 0
     assert capsys.readouterr().out == first
+    # and it is the block's mass, not two empty outputs
+    assert json.loads(first)["mass_kg"] == pytest.approx(1000 * 0.1 * 0.08 * 0.04, rel=1e-13)
 
 
 @pytest.mark.parametrize("argv, status, fragment", [

@@ -14,6 +14,9 @@ from pathlib import Path
 
 import pytest
 
+#: The whole module is in the full tier (docs/testing.md).
+pytestmark = [pytest.mark.full, pytest.mark.xdist_group("install")]
+
 ROOT = Path(__file__).resolve().parent.parent
 IGNORE = shutil.ignore_patterns(".venv", ".git", "__pycache__", "*.egg-info", "build", "dist",
                                 ".pytest_cache", ".hypothesis", "*.mcap")
@@ -36,7 +39,6 @@ def installed(tmp_path_factory):
     return python, clone
 
 
-@pytest.mark.slow
 def test_the_readme_commands_work_from_the_clone_root(installed):
     python, clone = installed
     cli = str(python.parent / "interchange")
@@ -57,7 +59,6 @@ def test_the_readme_commands_work_from_the_clone_root(installed):
     assert (clone / "out.json").is_file()
 
 
-@pytest.mark.slow
 def test_the_installed_package_works_from_anywhere(installed, tmp_path):
     python, _ = installed
     cli = str(python.parent / "interchange")
@@ -74,7 +75,6 @@ def test_the_installed_package_works_from_anywhere(installed, tmp_path):
     assert sys.executable != str(python)
 
 
-@pytest.mark.slow
 def test_only_the_interchange_package_is_installed(installed, tmp_path):
     """The adapters and the harness live under the package's namespace: no top-level
     ``backends`` or ``conformance`` in site-packages, and their modules import as

@@ -105,7 +105,7 @@ def _info(path: Path) -> dict:
 
 
 CONFORM = ["conform", "--backends", "mujoco", "--jobs", "2", "--scenarios",
-           "static_tip_load,modes,free_vibration,torsion_ring,driven_torque,swing"]
+           "static_tip_load,modes,driven_torque,torsion_ring,free_vibration,swing"]
 
 
 def test_ctrl_c_stops_conform_at_once_and_keeps_the_finished_runs(tmp_path):
@@ -142,7 +142,7 @@ def test_kill_9_leaves_a_journal_that_is_read_and_recovered(tmp_path):
     journal = tmp_path / "run.mcap.partial"
     _wait_for(lambda: _journal_blocks(journal) >= 3, proc)
     workers = _descendants(proc.pid)
-    os.kill(proc.pid, signal.SIGKILL)
+    os.kill(proc.pid, signal.SIGKILL)  # the longer runs (ring-downs, swing) are still going
     proc.communicate()
     time.sleep(1.0)
     assert _alive(workers) == [], "the workers of a killed conform must die with it"

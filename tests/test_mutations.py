@@ -1,84 +1,67 @@
 """The harness's test of its own power: each planted defect (conformance/defects.py) makes
-`interchange conform` fail, with the comparisons it is expected to break failing, in MuJoCo and
-in DART (each planted beside the other, clean) and in OpenSim (beside PyBullet). The table of
-docs/conformance.md is this run, margins included."""
+`interchange conform` fail, with the comparisons it is expected to break failing.
+
+* **Fast tier**: every defect planted in MuJoCo beside a clean DART, on the scenarios its
+  expectations name (the defect must be caught there; the clean runs are shared).
+* **Full tier** (``--full``): the whole matrix of docs/conformance.md — every defect in MuJoCo
+  (beside DART), in DART (beside MuJoCo) and in OpenSim (beside PyBullet), on every scenario —
+  checking that the expected comparisons fail and that nothing fails that does not involve the
+  defective engine (the partner stays clean).
+
+The documented table's margins are pinned against the full matrix in
+tests/test_regression_pins.py. Every run goes through the session's cache of mutation rows
+(tests/shared_runs.py), so a row is computed once whatever the selection (``-k``) and
+whichever test asks first.
+"""
 
 from __future__ import annotations
 
-import re
-from pathlib import Path
-
 import pytest
 
-from interchange.conformance.budgets import load_budgets
 from interchange.conformance.defects import DEFECTS
-from interchange.conformance.mutations import DEFAULT_PAIRS, run_mutation
-from interchange.conformance.scenario import default_scenarios
-from tests.conftest import require_module
-
-ENGINE_MODULES = {"mujoco": "mujoco", "dart": "dartpy", "opensim": "opensim",
-                  "pybullet": "pybullet"}
-DOCS = Path(__file__).resolve().parent.parent / "docs" / "conformance.md"
-#: What the parametrised test measured, for the documented table's margins.
-RESULTS: dict = {}
+from interchange.conformance.mutations import DEFAULT_PAIRS
+from tests.conftest import ENGINE_MODULES, require_module
+from tests.shared_runs import documented_mutation_rows, mutation_row
 
 
-@pytest.fixture(scope="module")
-def harness():
-    for module in ENGINE_MODULES.values():
-        require_module(module)
-    return default_scenarios(), load_budgets(), {}
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("planted, partner", DEFAULT_PAIRS)
-@pytest.mark.parametrize("name", list(DEFECTS))
-def test_every_planted_defect_is_caught(harness, name, planted, partner):
-    scenarios, budgets, clean = harness
-    result = run_mutation(DEFECTS[name], planted, partner, scenarios, budgets, clean)
-    RESULTS[(name, planted)] = result
-    if not result.applicable:
-        assert DEFECTS[name].fixed_step_only
-        pytest.skip(f"{name} needs a fixed-step backend; {planted} chooses its own steps")
+def _caught(result, name: str, planted: str) -> None:
     assert result.caught, f"{name} in {planted}: these passed: {result.missing}"
     for expected in DEFECTS[name].expected:
         verdict = result.found(expected)
         assert not verdict.passed and planted in (verdict.backend, verdict.reference)
+
+
+@pytest.mark.parametrize("name", list(DEFECTS))
+def test_every_planted_defect_is_caught_in_mujoco_where_it_must_fail(name):
+    """Planted in MuJoCo, beside a clean DART, on the scenarios its expectations name."""
+    for module in ("mujoco", "dartpy"):
+        require_module(module)
+    result = mutation_row(name, "mujoco", "dart", expected_only=True)
+    assert result.applicable  # MuJoCo takes fixed steps: every defect can be planted
+    _caught(result, name, "mujoco")
+    assert all("mujoco" in (v.backend, v.reference) for v in result.all_failing)
+
+
+@pytest.mark.full
+@pytest.mark.xdist_group("mutation-matrix")
+@pytest.mark.parametrize("planted, partner", DEFAULT_PAIRS)
+@pytest.mark.parametrize("name", list(DEFECTS))
+def test_every_planted_defect_is_caught_in_the_whole_matrix(name, planted, partner):
+    for backend in (planted, partner):
+        require_module(ENGINE_MODULES[backend])
+    result = mutation_row(name, planted, partner)
+    if not result.applicable:
+        assert DEFECTS[name].fixed_step_only
+        pytest.skip(f"{name} needs a fixed-step backend; {planted} chooses its own steps")
+    _caught(result, name, planted)
     # the clean partner stays clean: nothing fails that does not involve the defective backend
     assert result.all_failing and all(planted in (v.backend, v.reference)
                                       for v in result.all_failing)
 
 
-def _documented_rows() -> dict[tuple[str, str], tuple[str, str]]:
-    text = DOCS.read_text(encoding="utf-8")
-    rows = re.findall(r"^\| `(\w+)` \| (\w+) \((\w+)\) \| (.*?) \| [-\d]+ \| (yes|n/a) \|$",
-                      text, re.M)
-    return {(d, p): (middle, caught) for d, p, _q, middle, caught in rows}
-
-
 def test_the_documented_table_lists_every_defect_and_pair():
-    rows = _documented_rows()
+    rows = documented_mutation_rows()
     assert set(rows) == {(d, p) for d in DEFECTS for p, _q in DEFAULT_PAIRS}
     for (name, planted), (_, caught) in rows.items():
         assert caught == ("n/a" if DEFECTS[name].fixed_step_only and planted == "opensim"
                           else "yes"), (name, planted)
-
-
-@pytest.mark.slow
-def test_the_documented_margins_are_this_runs(harness):
-    """Runs after the parametrised test (same module): each documented error/budget is the
-    measured one to 2 % (the table is regenerated with python -m
-    interchange.conformance.mutations)."""
-    if not RESULTS:
-        pytest.skip("needs the parametrised test's runs (run the whole module)")
-    rows = _documented_rows()
-    checked = 0
-    for (name, planted), result in RESULTS.items():
-        if not result.applicable:
-            continue
-        documented = [float(x) for x in re.findall(r": ([\d.e+]+)×", rows[(name, planted)][0])]
-        measured = [result.found(e).error / result.found(e).budget for e in result.defect.expected
-                    if result.found(e).budget]
-        assert documented == pytest.approx(measured, rel=0.02), (name, planted)
-        checked += 1
-    assert checked == len(RESULTS) - sum(not r.applicable for r in RESULTS.values())

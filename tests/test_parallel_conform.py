@@ -13,8 +13,12 @@ from interchange.conformance.parallel import default_jobs
 from interchange.conformance.suite import plan_suite, run_planned
 from tests.conftest import require_module
 
-require_module("mujoco")
-require_module("dartpy")
+
+@pytest.fixture(autouse=True)
+def engines():
+    """Every run here is MuJoCo and DART (skipped, not a collection error, without them)."""
+    require_module("mujoco")
+    require_module("dartpy")
 
 #: Cheap scenarios of all three kinds the club rigs run: a static, a modal, a driven one.
 SCENARIOS = ["static_tip_load", "modes", "driven_torque"]

@@ -7,6 +7,9 @@ tests/test_backends.py, tests/test_oracles_independent.py and the conformance bu
 
 from __future__ import annotations
 
+import re
+from importlib import resources
+
 import numpy as np
 import pytest
 
@@ -52,3 +55,90 @@ def test_pin_the_driven_clubs_deflection(name, module, lead_lag_mm, twist_rad):
     d = plant.shaft_deflection()
     assert d.lead_lag_m * 1e3 == pytest.approx(lead_lag_mm, abs=2e-3)
     assert d.twist_rad == pytest.approx(twist_rad, rel=2e-4)
+
+
+@pytest.mark.full
+@pytest.mark.xdist_group("mutation-matrix")
+def test_pin_the_documented_planted_defect_margins():
+    """Pinned: docs/conformance.md's planted-defect table, each expected failure's
+    error/budget to 2 % (the table is ``python -m interchange.conformance.mutations``; the
+    matrix itself, and that every defect is caught, is tests/test_mutations.py). The margins
+    are the code's own measurements, pinned so that a change of a budget or an engine shows in
+    the docs. The rows come from the session's cache (tests/shared_runs.py): a row the matrix
+    test computed is not computed again."""
+    from interchange.conformance.defects import DEFECTS
+    from interchange.conformance.mutations import DEFAULT_PAIRS
+    from tests.conftest import ENGINE_MODULES
+    from tests.shared_runs import documented_mutation_rows, mutation_row
+
+    for module in {ENGINE_MODULES[b] for pair in DEFAULT_PAIRS for b in pair}:
+        require_module(module)
+    rows = documented_mutation_rows()
+    checked = 0
+    for name in DEFECTS:
+        for planted, partner in DEFAULT_PAIRS:
+            result = mutation_row(name, planted, partner)
+            if not result.applicable:
+                continue
+            documented = [float(x) for x in re.findall(r": ([\d.e+]+)×",
+                                                       rows[(name, planted)][0])]
+            measured = [result.found(e).error / result.found(e).budget
+                        for e in result.defect.expected if result.found(e).budget]
+            assert documented == pytest.approx(measured, rel=0.02), (name, planted)
+            checked += 1
+    assert checked == len(DEFECTS) * len(DEFAULT_PAIRS) - 1  # stale readings: OpenSim n/a
+
+
+def test_pin_the_example_clubs_fe_frequencies(capsys):
+    """Pinned: the FE oracle's first bending frequencies of the example club, 203.14 cpm in the
+    toe plane and 204.36 toward the face (docs/lint.md, README). The profile is not uniform, so
+    no closed form gives them; the FE's closed-form checks are tests/test_beam_fe.py."""
+    import json
+
+    from interchange.cli import main
+
+    example = str(resources.files("interchange.wire.examples").joinpath("fitting-document.json"))
+    assert main(["modal", example, "--format", "json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["bending_cpm"]["y"][0] == pytest.approx(203.14, abs=0.01)
+    assert out["bending_cpm"]["x"][0] == pytest.approx(204.36, abs=0.01)
+
+
+def test_pin_the_heavier_heads_counterfactual_and_swing():
+    """Pinned: +10 g at the example head's CG under the default player's torques, MuJoCo
+    (N = 10): the forward twist counterfactual arrives 1.966 ms later and 0.278 m/s slower
+    (docs/counterfactual.md, README); swung from scratch the same (0.278 m/s), and 0.386 m/s
+    under the steady drive. The directions are derived in tests/test_counterfactual.py and
+    tests/test_swing.py; SWING_NOTES' measured ~0.46 m/s per 10 g is the swing issue's."""
+    require_module("mujoco")
+    from interchange.club.candidates import with_head_mass
+    from interchange.counterfactual.forward import forward_counterfactual
+    from interchange.swing.api import swing
+    from tests.players import steady_player
+    from tests.swing_cases import example_case, example_document
+
+    delta = forward_counterfactual(example_case("mujoco"),
+                                   with_head_mass(example_document(), 10.0)).to_json()
+    assert delta["delta_impact_time_s"] == pytest.approx(1.966e-3, rel=1e-3)
+    assert delta["delta_delivery"]["clubhead_speed_mps"] == pytest.approx(-0.2783, rel=1e-3)
+    doc, heavy = example_document(), with_head_mass(example_document(), 10.0)
+    steady = steady_player()
+    loss = (swing(doc, steady, "mujoco").run.delivery.clubhead_speed_m_s
+            - swing(heavy, steady, "mujoco").run.delivery.clubhead_speed_m_s)
+    assert loss == pytest.approx(0.3857, rel=1e-3)
+
+
+def test_pin_the_replay_residual_of_a_mujoco_swing():
+    """Pinned: MuJoCo's default swing (N = 4, 0.2 ms samples, 1e-5 s steps) replayed in MuJoCo
+    gives its inputs back to 3.07e-4 of the torque scale: the replay budgets' integrator
+    coefficient (35.1 per s, interchange/trajectories/replay_budgets.toml) is this
+    measurement; tests/test_replay.py derives that it is first order in the step."""
+    require_module("mujoco")
+    from interchange.swing.api import swing
+    from interchange.swing.simulate import SwingOptions
+    from interchange.trajectories.replay import replay
+
+    doc = wire.load_example("golf-club/fitting-document/v1")
+    traj = swing(doc, None, "mujoco", 4, SwingOptions(sample_s=2e-4)).trajectory
+    r = replay(traj, "<mujoco swing>", "mujoco")
+    assert max(row["max_relative"] for row in r.inputs) == pytest.approx(3.07e-4, rel=0.02)

@@ -67,15 +67,13 @@ from interchange.multibody.tree import (
     MultibodyTree,
 )
 from interchange.spatial import RigidTransform
-from tests.conftest import require_module
+from tests.conftest import ENGINE_MODULES as ENGINES
+from tests.conftest import engine_params, require_module
 
-ENGINES = {"mujoco": "mujoco", "drake": "pydrake", "dart": "dartpy", "pybullet": "pybullet",
-           "opensim": "opensim"}
 #: PyBullet measures its mass matrix by one step per coordinate inside every bias-force call
 #: (backends/pybullet_backend.py), so its ~300 calls here take 18–32 s (measured, two shared
 #: cores); the other engines take < 0.5 s.
-ENGINE_PARAMS = [pytest.param(name, marks=pytest.mark.slow) if name == "pybullet" else name
-                 for name in ENGINES]
+ENGINE_PARAMS = engine_params(fast=("mujoco", "dart", "drake", "opensim"))
 
 LENGTH_M = 1.0
 EI_NM2 = 40.0

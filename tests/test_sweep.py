@@ -19,7 +19,8 @@ from interchange.cli import main
 from interchange.errors import InterchangeError
 from tests.conftest import require_module
 
-require_module("mujoco")
+#: Its module fixtures are computed once: on one xdist worker (docs/testing.md).
+pytestmark = pytest.mark.xdist_group("sweep")
 
 GRID = """\
 sweep_version = "interchange/sweep-spec/v1"
@@ -49,6 +50,13 @@ def _spec(tmp_path: Path, text: str = GRID, name: str = "spec.toml") -> Path:
     return path
 
 
+@pytest.fixture
+def engine():
+    """The sweeps here swing in MuJoCo on Dask distributed (the spec tests need neither)."""
+    require_module("mujoco")
+    require_module("distributed")
+
+
 def _run(spec_path: Path, **options):
     from interchange.sweep.run import run_sweep
     from interchange.sweep.spec import load_sweep_spec
@@ -59,6 +67,7 @@ def _run(spec_path: Path, **options):
 @pytest.fixture(scope="module")
 def grid_rows(tmp_path_factory):
     """GRID on a LocalCluster of two workers."""
+    require_module("mujoco")
     require_module("distributed")
     return _run(_spec(tmp_path_factory.mktemp("grid")), workers=2)
 
@@ -172,13 +181,48 @@ def test_the_unchanged_point_is_the_baseline_swing_and_its_deltas_are_zero(grid_
         math.degrees(direct.delivery.face_angle_rad), abs=1e-9)
 
 
-def test_a_heavier_head_on_the_same_torques_arrives_slower(grid_rows):
+def test_the_heavier_point_is_its_counterfactual_launch_and_flight_computed_here(grid_rows):
+    """The +8 g row against the same chain computed here, outside Dask, by the library's
+    public functions (the forward twist counterfactual, the impact, the flight): every delivery,
+    counterfactual, launch and carry column, in its column's unit. And the physics' signs: the
+    same torques on a heavier head arrive later and slower, and the heavier head gives the ball
+    more of its speed (the smash factor of a collision rises with the head's mass)."""
+    from interchange.ball.atmosphere import air
+    from interchange.ball.contact_data import default_contact_data
+    from interchange.ball.shot import fly, swing_shot
+    from interchange.club.candidates import with_head_mass
+    from interchange.counterfactual.case import swing_case
+    from interchange.counterfactual.forward import forward_counterfactual
+    from interchange.swing.api import load_fitting_document
+
     base, heavy = grid_rows.rows[0], grid_rows.rows[2]
     assert heavy["head_mass_delta_g"] == 8.0 and heavy["status"] == "ok"
+    doc = load_fitting_document(Path(__file__).parents[1] / "interchange/wire/examples"
+                                / "fitting-document.json")
+    result = forward_counterfactual(swing_case(doc, backend="mujoco"), with_head_mass(doc, 8.0))
+    c, b = result.candidate, result.baseline
+    shot = swing_shot(result.candidate_case.doc, c, default_contact_data())
+    flight = fly(shot.impact.ball_velocity_m_s, shot.impact.ball_spin_rad_s, air(),
+                 default_contact_data()).result
+    expected = {
+        "clubhead_speed_m_s": c.delivery.clubhead_speed_m_s,
+        "delta_clubhead_speed_m_s": c.delivery.clubhead_speed_m_s - b.delivery.clubhead_speed_m_s,
+        "impact_time_s": c.impact_time_s,
+        "delta_impact_time_s": c.impact_time_s - b.impact_time_s,
+        "face_angle_deg": math.degrees(c.delivery.face_angle_rad),
+        "dynamic_loft_deg": math.degrees(c.delivery.dynamic_loft_rad),
+        "ball_speed_m_s": shot.launch.ball_speed_m_s,
+        "launch_angle_deg": math.degrees(shot.launch.launch_angle_rad),
+        "spin_rpm": shot.launch.spin_rad_s * 60.0 / (2.0 * math.pi),
+        "carry_m": float(flight.carry_m[0])}
+    for name, value in expected.items():
+        assert heavy[name] == pytest.approx(value, rel=1e-12, abs=1e-12), name
     assert heavy["delta_clubhead_speed_m_s"] < 0.0
-    assert heavy["clubhead_speed_m_s"] == pytest.approx(
-        base["clubhead_speed_m_s"] + heavy["delta_clubhead_speed_m_s"], abs=1e-12)
     assert heavy["impact_time_s"] > base["impact_time_s"]
+    smash = {k: r["ball_speed_m_s"] / r["clubhead_speed_m_s"] for k, r in (("base", base),
+                                                                           ("heavy", heavy))}
+    assert smash["heavy"] > smash["base"]
+    assert 150.0 < base["carry_m"] < 300.0 and base["ball_speed_m_s"] > base["clubhead_speed_m_s"]
 
 
 def test_an_invalid_candidate_is_a_failed_row_and_the_sweep_goes_on(grid_rows):
@@ -191,13 +235,14 @@ def test_an_invalid_candidate_is_a_failed_row_and_the_sweep_goes_on(grid_rows):
     assert all(grid_rows.rows[i][name] is not None for i in (0, 2) for name in RESULTS)
 
 
-def test_one_worker_gives_the_same_rows_as_two(tmp_path, grid_rows):
+def test_one_worker_gives_the_same_rows_as_two(engine, tmp_path, grid_rows):
     one = _run(_spec(tmp_path), workers=1)
     assert one.workers == 1 and grid_rows.workers == 2
     assert one.rows == grid_rows.rows
 
 
-def test_the_resume_cache_skips_finished_rows_and_ignores_damaged_ones(tmp_path, grid_rows):
+@pytest.mark.full
+def test_the_resume_cache_skips_finished_rows_and_ignores_damaged_ones(engine, tmp_path, grid_rows):
     cache = tmp_path / "cache"
     first = _run(_spec(tmp_path), workers=1, cache_dir=cache)
     assert (first.computed, first.cached) == (4, 0) and first.rows == grid_rows.rows
@@ -211,7 +256,8 @@ def test_the_resume_cache_skips_finished_rows_and_ignores_damaged_ones(tmp_path,
     assert (resumed.computed, resumed.cached) == (2, 2) and resumed.rows == grid_rows.rows
 
 
-def test_repeated_points_are_computed_once_and_cached_rows_take_their_new_place(tmp_path):
+@pytest.mark.full
+def test_repeated_points_are_computed_once_and_cached_rows_take_their_new_place(engine, tmp_path):
     cache = tmp_path / "cache"
     one = GRID.replace("values = [0.0, 8.0]", "values = [8.0]").replace(
         "values = [0.0, -5000.0]", "values = [0.0]")
@@ -226,7 +272,7 @@ def test_repeated_points_are_computed_once_and_cached_rows_take_their_new_place(
     assert again.rows[0]["delta_clubhead_speed_m_s"] == 0.0
 
 
-def test_the_command_writes_parquet_with_units_csv_json_and_an_archive(tmp_path, capsys,
+def test_the_command_writes_parquet_with_units_csv_json_and_an_archive(engine, tmp_path, capsys,
                                                                        grid_rows):
     pq = pytest.importorskip("pyarrow.parquet")
     spec = _spec(tmp_path)
@@ -302,7 +348,9 @@ KILL_GRID = GRID.replace("values = [0.0, 8.0]", "values = [0.0, 2.0, 4.0, 8.0]")
     "values = [0.0, -5000.0]", "values = [0.0]")
 
 
-def test_a_scheduler_and_workers_on_localhost_give_the_same_rows_even_when_one_dies(tmp_path):
+@pytest.mark.full
+def test_a_scheduler_and_workers_on_localhost_give_the_same_rows_even_when_one_dies(engine,
+                                                                                   tmp_path):
     require_module("distributed")
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
@@ -341,7 +389,8 @@ def test_a_scheduler_and_workers_on_localhost_give_the_same_rows_even_when_one_d
             proc.wait(timeout=10)
 
 
-def test_an_unreachable_scheduler_is_a_clear_error(tmp_path, capsys):
+@pytest.mark.full
+def test_an_unreachable_scheduler_is_a_clear_error(engine, tmp_path, capsys):
     require_module("distributed")
     assert main(["sweep", str(_spec(tmp_path)), "--scheduler",
                  f"tcp://127.0.0.1:{_free_port()}"]) == 1

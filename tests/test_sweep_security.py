@@ -30,6 +30,9 @@ from interchange.sweep.security import (
 )
 from tests.conftest import require_module
 
+#: Its module fixtures are computed once: on one xdist worker (docs/testing.md).
+pytestmark = pytest.mark.xdist_group("sweep_security")
+
 GRID = """\
 sweep_version = "interchange/sweep-spec/v1"
 baseline = "example:fitting-document.json"

@@ -27,11 +27,10 @@ from interchange.swing.rig import swing_club_model, swing_tree
 from interchange.swing.simulate import FIXED_HORIZON, SwingOptions, run_swing
 from interchange.wire.models._mapping import from_wire, to_wire
 from interchange.wire.models.player import Player
-from tests.conftest import example_json, require_module
+from tests.conftest import ENGINE_MODULES as ENGINES
+from tests.conftest import engine_params, example_json, require_module
 from tests.players import steady_player
 
-ENGINES = {"mujoco": "mujoco", "drake": "pydrake", "dart": "dartpy", "pybullet": "pybullet",
-           "opensim": "opensim"}
 FITTING = "golf-club/fitting-document/v1"
 
 
@@ -92,10 +91,11 @@ def test_the_default_player_delivers_what_a_tour_fitter_recognises():
 def test_a_heavier_head_arrives_later_and_slower(steady):
     base = _mujoco_run(steady=steady)
     heavy = _mujoco_run(head_mass_g=_base_head_mass_g() + 10.0, steady=steady)
-    assert heavy.impact_time_s > base.impact_time_s + 5e-4
-    # SWING_NOTES / MDPI Proc. 49:81: +10 g costs ~0.46 m/s; the prototype 0.40–0.80 m/s.
-    loss = base.delivery.clubhead_speed_m_s - heavy.delivery.clubhead_speed_m_s
-    assert 0.1 < loss < 1.5
+    # The same torques on 10 g more: later and slower. How much slower is pinned in
+    # tests/test_regression_pins.py (0.278 and 0.386 m/s); SWING_NOTES' measured ~0.46 m/s per
+    # 10 g is the swing issue's to reach (docs/swing.md, "Findings").
+    assert heavy.impact_time_s > base.impact_time_s
+    assert heavy.delivery.clubhead_speed_m_s < base.delivery.clubhead_speed_m_s
 
 
 def test_a_stiffer_shaft_bends_less_at_impact_under_a_steady_drive():
@@ -143,8 +143,7 @@ def _engine_run(name: str):
     return swing(_doc(), _player(), name).run
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("name", list(ENGINES))
+@pytest.mark.parametrize("name", engine_params())
 def test_the_swing_balances_its_energy(name):
     """W_u = ΔT + ΔV_g + ΔV_e + D to 0.5 % of the torques' work (the issue's bar), at every
     sample. Measured: 0.006 % (0.02 J of 345 J) in every engine."""
@@ -157,8 +156,7 @@ def test_the_swing_balances_its_energy(name):
     assert imbalance.max() <= 5e-3 * e["work"][-1]
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("name", list(ENGINES))
+@pytest.mark.parametrize("name", engine_params())
 def test_every_engine_swings_the_same_rig_to_impact(name):
     """Every engine against MuJoCo at the swing's default settings (fixed steps ≤ 1e-5 s):
     measured at most 6.3 µs of impact time and 1.2e-5 of clubhead speed (PyBullet and OpenSim

@@ -19,6 +19,9 @@ from interchange.trajectories.coordinates import POINTER, read_coordinates
 from interchange.wire.examples import __file__ as _examples
 from tests.conftest import require_module
 
+#: Its module fixtures are computed once: on one xdist worker (docs/testing.md).
+pytestmark = pytest.mark.xdist_group("trajectory_coordinates")
+
 DOC = __import__("pathlib").Path(_examples).parent / "fitting-document.json"
 
 

@@ -1,7 +1,7 @@
 """ZTCF in its four constructions and ZVCF (interchange/counterfactual/ztcf.py), against what
 DEFINITIONS.md says they must share and where they may differ:
 
-* pointwise at a state = a_d(x) of the control-affine split, computed apart;
+* pointwise at a state = a_d(x), against MuJoCo's own forward dynamics at that state;
 * the stitched trace = the pointwise sample at each of its times;
 * forward from the top = branched at t_b = 0 (a forward trajectory from an achieved state);
   its first acceleration = the pointwise a_d at its start, to the step's order;
@@ -25,6 +25,7 @@ from interchange.counterfactual.drift import state_at_impact
 from interchange.errors import ModelError
 from interchange.swing.rig import GOLFER_COORDINATES
 from interchange.swing.simulate import top_of_backswing_start
+from tests.conftest import require_module
 from tests.swing_cases import example_case
 
 
@@ -37,12 +38,34 @@ def _stitched():
     return ztcf.stitched(_case())
 
 
+#: MuJoCo's forward dynamics and the project's M⁻¹(−b) are two factorisations of one linear
+#: system: they agree to round-off of its conditioning (measured 1.3e-11 of the largest
+#: acceleration at impact).
+DRIFT_RTOL = 1e-9
+
+
 def _independent_drift(q, v):
+    """a_d at (q, v) from MuJoCo's own forward dynamics (``mj_forward``'s ``qacc`` with no input
+    and no load: its own mass-matrix factorisation and passive forces), not from the project's
+    control-affine code, which solves M⁻¹(−b) from the adapter's readings."""
+    mujoco = require_module("mujoco")
     plant = _case().plant()
     try:
-        return control_affine(plant.tree_plant, q, v, GOLFER_COORDINATES).drift_rad_s2
+        tp = plant.tree_plant
+        tp.set_state(q, v)
+        engine = tp.engine
+        # The continuous-time acceleration: under the declared discrete integrator MuJoCo's
+        # qacc carries its step's implicit terms (1e-5 of it), under RK4 it does not.
+        engine._mj.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+        mujoco.mj_forward(engine._mj, engine._data)
+        return engine._data.qacc[engine._dofs].copy()
     finally:
         plant.tree_plant.close()
+
+
+def _assert_drift(got, expected):
+    np.testing.assert_allclose(got, expected, rtol=0,
+                               atol=DRIFT_RTOL * np.abs(expected).max())
 
 
 def test_the_state_at_impact_is_interpolated_between_the_bracketing_samples():
@@ -63,12 +86,20 @@ def test_pointwise_ztcf_is_the_drift_at_the_state():
     at_impact = ztcf.pointwise(_case())
     assert at_impact["construction"] == "pointwise"
     assert at_impact["time_s"] == run.impact_time_s
-    np.testing.assert_array_equal(at_impact["drift_acceleration_rad_s2"],
-                                  _independent_drift(*state_at_impact(run)))
+    _assert_drift(at_impact["drift_acceleration_rad_s2"],
+                  _independent_drift(*state_at_impact(run)))
     k = 700
     sample = ztcf.pointwise(_case(), float(run.time_s[k]))
-    np.testing.assert_array_equal(sample["drift_acceleration_rad_s2"],
-                                  _independent_drift(run.positions[k], run.velocities[k]))
+    _assert_drift(sample["drift_acceleration_rad_s2"],
+                  _independent_drift(run.positions[k], run.velocities[k]))
+    # and the control-affine split is exactly what pointwise reports (same code path)
+    plant = _case().plant()
+    try:
+        split = control_affine(plant.tree_plant, run.positions[k], run.velocities[k],
+                               GOLFER_COORDINATES)
+    finally:
+        plant.tree_plant.close()
+    np.testing.assert_array_equal(sample["drift_acceleration_rad_s2"], split.drift_rad_s2)
 
 
 def test_the_stitched_trace_is_pointwise_samples_joined():
@@ -134,8 +165,7 @@ def test_zvcf_is_the_drift_at_zero_velocity():
     # At the top the swing is at rest: ZVCF and ZTCF are the same acceleration.
     assert zv["drift_acceleration_rad_s2"][0] == series["drift_acceleration_rad_s2"][0]
     q, _v = state_at_impact(run)
-    np.testing.assert_array_equal(zv["drift_acceleration_rad_s2"][-1],
-                                  _independent_drift(q, np.zeros_like(q)))
+    _assert_drift(zv["drift_acceleration_rad_s2"][-1], _independent_drift(q, np.zeros_like(q)))
     # At impact the velocity-product terms dominate: the two differ by far more than either.
     a, b = zv["drift_at_head_cg_linear_m_s2"][-1], series[
         "drift_at_head_cg_linear_m_s2"][-1]

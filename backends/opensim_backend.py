@@ -30,7 +30,7 @@ the body's y (the first angle) and z (the last) are unbounded, and the tilt abou
 middle one) must stay below 90° — a choice of this adapter, made for the trees it builds today
 (the driven club swings about its y and rolls about its z). A free body within 5° of the
 singularity raises :class:`SimulationError` rather than return a degraded answer. Logging is
-quieted to warnings on import.
+quieted to warnings on import, and kept out of files (no ``opensim.log`` in the user's folder).
 """
 
 from __future__ import annotations
@@ -47,6 +47,9 @@ from interchange.spatial import RigidTransform, rotation_about_axis
 
 __all__ = ["BACKEND", "OpenSimEngine", "INTEGRATOR_ACCURACY", "MAX_STEP_S"]
 
+# OpenSim logs to the terminal and, by default, to ./opensim.log in whatever folder the user runs
+# from: only the terminal (a command never writes a file it was not asked for).
+osim.Logger.removeFileSink()
 osim.Logger.setLevelString("warn")
 
 _AXES = "xyz"

@@ -71,7 +71,40 @@ def pytest_unconfigure(config) -> None:
         os.environ.pop("INTERCHANGE_CACHE", None)
 
 
+def _package_index_host() -> str:
+    """The host pip installs from (its configured index, else PyPI)."""
+    import subprocess
+    import sys
+    from urllib.parse import urlparse
+
+    try:
+        url = subprocess.run([sys.executable, "-m", "pip", "config", "get", "global.index-url"],
+                             capture_output=True, text=True, timeout=20).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        url = ""
+    return (urlparse(url).hostname or "pypi.org") if url.startswith("http") else "pypi.org"
+
+
+def network_reason() -> str | None:
+    """Why the tests that need the internet cannot run here (None: they can): the package
+    index must answer a TCP connection within 5 s."""
+    import socket
+
+    host = _package_index_host()
+    try:
+        socket.create_connection((host, 443), timeout=5).close()
+    except OSError as exc:
+        return f"offline: {host}:443 does not answer ({exc})"
+    return None
+
+
 def pytest_collection_modifyitems(config, items) -> None:
+    needs_network = [item for item in items if item.get_closest_marker("network")]
+    if needs_network:
+        reason = network_reason()
+        if reason is not None:
+            for item in needs_network:
+                item.add_marker(pytest.mark.skip(reason=reason))
     if _full(config):
         return
     kept, dropped = [], []

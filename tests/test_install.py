@@ -14,8 +14,9 @@ from pathlib import Path
 
 import pytest
 
-#: The whole module is in the full tier (docs/testing.md).
-pytestmark = [pytest.mark.full, pytest.mark.xdist_group("install")]
+#: The whole module is in the full tier, and needs the package index (pip installs the
+#: dependencies): skipped offline (docs/testing.md).
+pytestmark = [pytest.mark.full, pytest.mark.network, pytest.mark.xdist_group("install")]
 
 ROOT = Path(__file__).resolve().parent.parent
 IGNORE = shutil.ignore_patterns(".venv", ".git", "__pycache__", "*.egg-info", "build", "dist",

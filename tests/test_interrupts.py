@@ -214,24 +214,31 @@ def test_ctrl_c_stops_a_sweep_and_its_dask_workers(tmp_path):
 
 
 @pytest.mark.parametrize("args, output", [
-    (["swing", "example:fitting-document.json", "--backend", "drake", "-o", "out.json"],
+    (["swing", "example:fitting-document.json", "--backend", "opensim", "-o", "out.json"],
      "out.json"),
-    (["report", "-o", "out.json", "--html", "out.html"], "out.json"),
-])
+    (["counterfactual", "--baseline", "example:fitting-document.json", "--candidate",
+      "example:fitting-document.json", "--backend", "opensim", "-o", "out.json"], "out.json"),
+    (["report", "-o", "out.json", "--html", "out.html", "--no-cache"], "out.json"),
+    (["calibrate", "example:fitting-session.json", "--no-cache", "--format", "json"], None),
+], ids=["swing", "counterfactual", "report", "calibrate"])
 def test_ctrl_c_stops_the_in_process_commands(tmp_path, args, output):
-    """SIGINT into a swing (Drake) and a report while they compute: exit 130 within 2 s, one
-    line, no output and no temporary file."""
-    require_module("pydrake" if "drake" in args else "mujoco")
-    if args[0] == "swing":
+    """SIGINT into a swing and a counterfactual (OpenSim, the slowest swing: ~13 s each), a
+    report and a calibration (MuJoCo, tens of swings in worker processes) while they compute:
+    exit 130 within 2 s, one line, no output, no temporary file, no worker left."""
+    require_module("opensim" if "opensim" in args else "mujoco")
+    if any(a.startswith("example:") for a in args):
         subprocess.run([sys.executable, "-m", "interchange", "examples", "--copy", "ex"],
                        cwd=tmp_path, check=True, capture_output=True)
         args = [a.replace("example:", "ex/") for a in args]
     proc = _start(args, tmp_path)
     time.sleep(4.0)  # well inside the engine work (each takes tens of seconds)
     assert proc.poll() is None, "the command finished before it could be interrupted"
+    workers = _descendants(proc.pid)
     took, err = _ctrl_c(proc)
     assert proc.returncode == 130, err
     assert took < STOP_WITHIN_S, f"stopped {took:.2f} s after Ctrl-C"
     assert _one_line(err) == "interchange: interrupted"
-    assert not (tmp_path / output).exists()
+    assert _alive(workers) == []
+    if output is not None:
+        assert not (tmp_path / output).exists()
     assert not [p for p in tmp_path.rglob("*") if p.name.endswith(".tmp")]

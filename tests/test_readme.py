@@ -39,8 +39,11 @@ def test_commands_use_examples_only_after_the_step_that_creates_them():
 
 
 def test_the_test_command_is_the_one_ci_runs():
+    """The README gives the fast tier's command (plain ``python -m pytest``) and the full
+    tier's (``--full``), and CI's last line is the full tier's, exactly."""
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").strip().splitlines()[-1]
-    assert ci in README
+    assert ci in README and ci.endswith("&& python -m pytest --full")
+    assert ci.removesuffix(" --full") + "\n```" in README  # the fast tier: the same, plain
     assert "INTERCHANGE_REQUIRE=trimesh,mujoco,pydrake,dartpy,pybullet,opensim" in README
 
 
@@ -60,7 +63,8 @@ def test_the_project_metadata_is_complete():
     assert (ROOT / "LICENSE").read_text(encoding="utf-8").lstrip().startswith("Apache License")
     assert project["license"] == "Apache-2.0" and project["license-files"] == ["LICENSE"]
     assert project["urls"]
-    assert "MUJOCO_LOG.TXT" in (ROOT / ".gitignore").read_text(encoding="utf-8").splitlines()
+    ignored = (ROOT / ".gitignore").read_text(encoding="utf-8").splitlines()
+    assert "MUJOCO_LOG.TXT" in ignored and "opensim.log" in ignored
 
 
 def test_no_engine_log_is_tracked():
@@ -71,6 +75,6 @@ def test_no_engine_log_is_tracked():
 
     if shutil.which("git") is None or not (ROOT / ".git").exists():
         pytest.skip("not a git checkout")
-    tracked = subprocess.run(["git", "-C", str(ROOT), "ls-files", "MUJOCO_LOG.TXT"],
-                             capture_output=True, text=True, check=True).stdout
-    assert tracked == ""
+    tracked = subprocess.run(["git", "-C", str(ROOT), "ls-files", "MUJOCO_LOG.TXT",
+                              "opensim.log"], capture_output=True, text=True, check=True).stdout
+    assert tracked == "", "an engine's log is tracked (OpenSim rewrites its own at every run)"

@@ -21,7 +21,7 @@ from interchange.conformance.runner import RunOutput, Verdict, run_safely
 from interchange.conformance.scenario import Scenario, default_scenarios
 
 __all__ = ["scenarios", "budgets", "clean_run", "mutation_row", "documented_mutation_rows",
-           "CONFORMANCE_DOC"]
+           "matrix_groups", "CONFORMANCE_DOC"]
 
 CONFORMANCE_DOC = Path(__file__).resolve().parent.parent / "docs" / "conformance.md"
 
@@ -71,3 +71,20 @@ def documented_mutation_rows() -> dict[tuple[str, str], tuple[str, str]]:
     rows = re.findall(r"^\| `(\w+)` \| (\w+) \((\w+)\) \| (.*?) \| [-\d]+ \| (yes|n/a) \|$",
                       text, re.M)
     return {(d, p): (middle, caught) for d, p, _q, middle, caught in rows}
+
+
+def matrix_groups() -> dict[str, list[tuple[str, str, str]]]:
+    """The planted-defect matrix's rows, (defect, planted, partner), in the xdist groups that
+    compute them: one group per pair, OpenSim's (three quarters of the matrix's time: its
+    swings restart at every torque sample) split in two halves so that both workers share it.
+    A group's rows are computed on one worker, so its clean partner runs are computed once
+    per group; the matrix test and the documented-margins pin use the same groups, so the pin
+    reads the rows the matrix computed."""
+    from interchange.conformance.mutations import DEFAULT_PAIRS
+
+    groups: dict[str, list[tuple[str, str, str]]] = {}
+    for planted, partner in DEFAULT_PAIRS:
+        for i, name in enumerate(DEFECTS):
+            group = f"mutations-{planted}" + (f"-{i % 2}" if planted == "opensim" else "")
+            groups.setdefault(group, []).append((name, planted, partner))
+    return groups

@@ -21,7 +21,7 @@ import pytest
 from interchange.conformance.defects import DEFECTS
 from interchange.conformance.mutations import DEFAULT_PAIRS
 from tests.conftest import ENGINE_MODULES, require_module
-from tests.shared_runs import documented_mutation_rows, mutation_row
+from tests.shared_runs import documented_mutation_rows, matrix_groups, mutation_row
 
 
 def _caught(result, name: str, planted: str) -> None:
@@ -43,9 +43,9 @@ def test_every_planted_defect_is_caught_in_mujoco_where_it_must_fail(name):
 
 
 @pytest.mark.full
-@pytest.mark.xdist_group("mutation-matrix")
-@pytest.mark.parametrize("planted, partner", DEFAULT_PAIRS)
-@pytest.mark.parametrize("name", list(DEFECTS))
+@pytest.mark.parametrize("name, planted, partner", [
+    pytest.param(*row, marks=pytest.mark.xdist_group(group), id=f"{row[0]}-{row[1]}")
+    for group, rows in matrix_groups().items() for row in rows])
 def test_every_planted_defect_is_caught_in_the_whole_matrix(name, planted, partner):
     for backend in (planted, partner):
         require_module(ENGINE_MODULES[backend])

@@ -22,7 +22,8 @@ from interchange.head.assembly import evaluate
 from interchange.head.document import head_fields
 from interchange.head.driver import write_driver_head
 from interchange.head.manifest import load_manifest
-from tests.conftest import example_json, require_module
+from tests.conftest import ENGINE_MODULES, example_json, require_module
+from tests.shared_runs import documented_mutation_rows, matrix_groups, mutation_row
 
 
 def test_pin_the_parametric_driver_heads_numbers(tmp_path):
@@ -58,35 +59,27 @@ def test_pin_the_driven_clubs_deflection(name, module, lead_lag_mm, twist_rad):
 
 
 @pytest.mark.full
-@pytest.mark.xdist_group("mutation-matrix")
-def test_pin_the_documented_planted_defect_margins():
+@pytest.mark.parametrize("group", [pytest.param(g, marks=pytest.mark.xdist_group(g))
+                                   for g in matrix_groups()])
+def test_pin_the_documented_planted_defect_margins(group):
     """Pinned: docs/conformance.md's planted-defect table, each expected failure's
     error/budget to 2 % (the table is ``python -m interchange.conformance.mutations``; the
     matrix itself, and that every defect is caught, is tests/test_mutations.py). The margins
     are the code's own measurements, pinned so that a change of a budget or an engine shows in
     the docs. The rows come from the session's cache (tests/shared_runs.py): a row the matrix
     test computed is not computed again."""
-    from interchange.conformance.defects import DEFECTS
-    from interchange.conformance.mutations import DEFAULT_PAIRS
-    from tests.conftest import ENGINE_MODULES
-    from tests.shared_runs import documented_mutation_rows, mutation_row
-
-    for module in {ENGINE_MODULES[b] for pair in DEFAULT_PAIRS for b in pair}:
-        require_module(module)
     rows = documented_mutation_rows()
-    checked = 0
-    for name in DEFECTS:
-        for planted, partner in DEFAULT_PAIRS:
-            result = mutation_row(name, planted, partner)
-            if not result.applicable:
-                continue
-            documented = [float(x) for x in re.findall(r": ([\d.e+]+)×",
-                                                       rows[(name, planted)][0])]
-            measured = [result.found(e).error / result.found(e).budget
-                        for e in result.defect.expected if result.found(e).budget]
-            assert documented == pytest.approx(measured, rel=0.02), (name, planted)
-            checked += 1
-    assert checked == len(DEFECTS) * len(DEFAULT_PAIRS) - 1  # stale readings: OpenSim n/a
+    for name, planted, partner in matrix_groups()[group]:
+        for backend in (planted, partner):
+            require_module(ENGINE_MODULES[backend])
+        result = mutation_row(name, planted, partner)
+        if not result.applicable:
+            assert rows[(name, planted)][1] == "n/a"  # stale readings: OpenSim steps its own
+            continue
+        documented = [float(x) for x in re.findall(r": ([\d.e+]+)×", rows[(name, planted)][0])]
+        measured = [result.found(e).error / result.found(e).budget
+                    for e in result.defect.expected if result.found(e).budget]
+        assert documented == pytest.approx(measured, rel=0.02), (name, planted)
 
 
 def test_pin_the_example_clubs_fe_frequencies(capsys):

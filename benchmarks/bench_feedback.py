@@ -97,6 +97,11 @@ def main() -> None:
                 cache = Path(tempfile.mkdtemp(dir=scratch, prefix="cache-"))
                 for case in cases:
                     out = Path(tempfile.mkdtemp(dir=scratch, prefix=f"{side}-{case}-"))
+                    if (where is not None and case in ("report-warm", "report-nocache")
+                            and (side, "report-cold") in times):
+                        # the baseline has no swing cache: the same command as report-cold
+                        times.setdefault((side, case), []).append(times[(side, "report-cold")][-1])
+                        continue
                     times.setdefault((side, case), []).append(_run(case, where, cache, out))
                     if case.startswith("report"):
                         reports[f"{side} {case}"] = (out / "report.json").read_bytes()

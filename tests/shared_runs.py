@@ -21,7 +21,7 @@ from interchange.conformance.runner import RunOutput, Verdict, run_safely
 from interchange.conformance.scenario import Scenario, default_scenarios
 
 __all__ = ["scenarios", "budgets", "clean_run", "mutation_row", "documented_mutation_rows",
-           "matrix_groups", "CONFORMANCE_DOC"]
+           "matrix_groups", "matrix_row", "EXPECTED_ONLY", "CONFORMANCE_DOC"]
 
 CONFORMANCE_DOC = Path(__file__).resolve().parent.parent / "docs" / "conformance.md"
 
@@ -75,16 +75,26 @@ def documented_mutation_rows() -> dict[tuple[str, str], tuple[str, str]]:
 
 def matrix_groups() -> dict[str, list[tuple[str, str, str]]]:
     """The planted-defect matrix's rows, (defect, planted, partner), in the xdist groups that
-    compute them: one group per pair, OpenSim's (three quarters of the matrix's time: its
-    swings restart at every torque sample) split in two halves so that both workers share it.
-    A group's rows are computed on one worker, so its clean partner runs are computed once
-    per group; the matrix test and the documented-margins pin use the same groups, so the pin
-    reads the rows the matrix computed."""
+    compute them: one group per pair. A group's rows are computed on one worker, so its clean
+    partner runs are computed once per group; the matrix test and the documented-margins pin
+    use the same groups and :func:`matrix_row`, so the pin reads the rows the matrix computed."""
     from interchange.conformance.mutations import DEFAULT_PAIRS
 
     groups: dict[str, list[tuple[str, str, str]]] = {}
     for planted, partner in DEFAULT_PAIRS:
-        for i, name in enumerate(DEFECTS):
-            group = f"mutations-{planted}" + (f"-{i % 2}" if planted == "opensim" else "")
-            groups.setdefault(group, []).append((name, planted, partner))
+        for name in DEFECTS:
+            groups.setdefault(f"mutations-{planted}", []).append((name, planted, partner))
     return groups
+
+
+#: Planted engines whose column of the test matrix runs each defect only on the scenarios its
+#: expectations name: OpenSim's swings restart at every torque sample, and its column on every
+#: scenario costs 30 min of CPU (docs/testing.md); ``python -m interchange.conformance.mutations``
+#: still runs it on every scenario for the documented table.
+EXPECTED_ONLY = frozenset({"opensim"})
+
+
+def matrix_row(name: str, planted: str, partner: str) -> MutationResult:
+    """The full tier's row of the matrix: every scenario, or only the expected ones where the
+    planted engine is in :data:`EXPECTED_ONLY`."""
+    return mutation_row(name, planted, partner, expected_only=planted in EXPECTED_ONLY)

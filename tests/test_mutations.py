@@ -4,9 +4,11 @@
 * **Fast tier**: every defect planted in MuJoCo beside a clean DART, on the scenarios its
   expectations name (the defect must be caught there; the clean runs are shared).
 * **Full tier** (``--full``): the whole matrix of docs/conformance.md — every defect in MuJoCo
-  (beside DART), in DART (beside MuJoCo) and in OpenSim (beside PyBullet), on every scenario —
-  checking that the expected comparisons fail and that nothing fails that does not involve the
-  defective engine (the partner stays clean).
+  (beside DART) and in DART (beside MuJoCo) on every scenario, and in OpenSim (beside PyBullet)
+  on the scenarios its expectations name (``EXPECTED_ONLY``: OpenSim's column on every scenario
+  costs half an hour of CPU; the documented table's generator runs it) — checking that the
+  expected comparisons fail and that nothing fails that does not involve the defective engine
+  (the partner stays clean).
 
 The documented table's margins are pinned against the full matrix in
 tests/test_regression_pins.py. Every run goes through the session's cache of mutation rows
@@ -21,7 +23,12 @@ import pytest
 from interchange.conformance.defects import DEFECTS
 from interchange.conformance.mutations import DEFAULT_PAIRS
 from tests.conftest import ENGINE_MODULES, require_module
-from tests.shared_runs import documented_mutation_rows, matrix_groups, mutation_row
+from tests.shared_runs import (
+    documented_mutation_rows,
+    matrix_groups,
+    matrix_row,
+    mutation_row,
+)
 
 
 def _caught(result, name: str, planted: str) -> None:
@@ -49,7 +56,7 @@ def test_every_planted_defect_is_caught_in_mujoco_where_it_must_fail(name):
 def test_every_planted_defect_is_caught_in_the_whole_matrix(name, planted, partner):
     for backend in (planted, partner):
         require_module(ENGINE_MODULES[backend])
-    result = mutation_row(name, planted, partner)
+    result = matrix_row(name, planted, partner)
     if not result.applicable:
         assert DEFECTS[name].fixed_step_only
         pytest.skip(f"{name} needs a fixed-step backend; {planted} chooses its own steps")

@@ -23,7 +23,7 @@ from interchange.head.document import head_fields
 from interchange.head.driver import write_driver_head
 from interchange.head.manifest import load_manifest
 from tests.conftest import ENGINE_MODULES, example_json, require_module
-from tests.shared_runs import documented_mutation_rows, matrix_groups, mutation_row
+from tests.shared_runs import documented_mutation_rows, matrix_groups, matrix_row
 
 
 def test_pin_the_parametric_driver_heads_numbers(tmp_path):
@@ -72,7 +72,7 @@ def test_pin_the_documented_planted_defect_margins(group):
     for name, planted, partner in matrix_groups()[group]:
         for backend in (planted, partner):
             require_module(ENGINE_MODULES[backend])
-        result = mutation_row(name, planted, partner)
+        result = matrix_row(name, planted, partner)
         if not result.applicable:
             assert rows[(name, planted)][1] == "n/a"  # stale readings: OpenSim steps its own
             continue

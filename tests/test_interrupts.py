@@ -66,6 +66,15 @@ def _alive(pids: list[int]) -> list[int]:
     return alive
 
 
+def _left_after(pids: list[int], within_s: float = STOP_WITHIN_S) -> list[int]:
+    """The processes of ``pids`` still alive ``within_s`` after the command exited (polled:
+    a killed worker, or multiprocessing's resource tracker, takes a moment to go)."""
+    deadline = time.monotonic() + within_s
+    while (alive := _alive(pids)) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return alive
+
+
 def _ctrl_c(proc: subprocess.Popen) -> tuple[float, str]:
     """SIGINT to the process group; the seconds until the command exited, and its stderr."""
     sent = time.monotonic()
@@ -128,8 +137,7 @@ def test_ctrl_c_stops_conform_at_once_and_keeps_the_finished_runs(tmp_path):
     assert info["complete"] is False and info["file_finished"] is True
     assert len(info["finished"]) >= 2 and line.endswith(", ".join(info["finished"]))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.mcap"]
-    time.sleep(0.5)
-    assert _alive(workers) == []
+    assert _left_after(workers) == []
 
 
 def test_kill_9_leaves_a_journal_that_is_read_and_recovered(tmp_path):
@@ -144,8 +152,7 @@ def test_kill_9_leaves_a_journal_that_is_read_and_recovered(tmp_path):
     workers = _descendants(proc.pid)
     os.kill(proc.pid, signal.SIGKILL)  # the longer runs (ring-downs, swing) are still going
     proc.communicate()
-    time.sleep(1.0)
-    assert _alive(workers) == [], "the workers of a killed conform must die with it"
+    assert _left_after(workers) == [], "the workers of a killed conform must die with it"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.mcap.partial"]
     info = _info(journal)
     assert info["complete"] is False and info["file_finished"] is False
@@ -206,8 +213,7 @@ def test_ctrl_c_stops_a_sweep_and_its_dask_workers(tmp_path):
     assert proc.returncode == 130, err
     assert took < STOP_WITHIN_S, f"stopped {took:.2f} s after Ctrl-C"
     assert _one_line(err) == "interchange: interrupted"
-    time.sleep(0.5)
-    assert _alive(workers) == []
+    assert _left_after(workers) == []
     assert not (tmp_path / "rows.parquet").exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rows.parquet.cache", "spec.toml"]
     assert any(cache.rglob("*.json"))
@@ -238,7 +244,7 @@ def test_ctrl_c_stops_the_in_process_commands(tmp_path, args, output):
     assert proc.returncode == 130, err
     assert took < STOP_WITHIN_S, f"stopped {took:.2f} s after Ctrl-C"
     assert _one_line(err) == "interchange: interrupted"
-    assert _alive(workers) == []
+    assert _left_after(workers) == []
     if output is not None:
         assert not (tmp_path / output).exists()
     assert not [p for p in tmp_path.rglob("*") if p.name.endswith(".tmp")]

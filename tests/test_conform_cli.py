@@ -336,12 +336,12 @@ def test_same_run_same_archive_bytes(tmp_path):
 
 def test_two_backends_are_compared_pairwise(capsys):
     require_module("mujoco")
-    require_module("pydrake")
-    assert main(["conform", "--backends", "mujoco,drake", "--scenarios", "modes,driven_torque",
+    require_module("dartpy")
+    assert main(["conform", "--backends", "mujoco,dart", "--scenarios", "modes,driven_torque",
                  "--format", "json"]) == 0
     out = json.loads(capsys.readouterr().out)
     pairwise = [v for v in out["verdicts"] if v["reference"] == "mujoco"]
-    assert {v["backend"] for v in pairwise} == {"drake"}
+    assert {v["backend"] for v in pairwise} == {"dart"}
     assert len(pairwise) == 5 + 10 and all(v["pass"] for v in pairwise)
 
 

@@ -462,15 +462,15 @@ def test_library_read_reports_nothing_lost_for_json(plain_json):
 def test_conformance_archive_to_json_and_back(work, capsys):
     require_module("mujoco")
     archive = work / "conform.mcap"
-    code, _, _ = _run(capsys, "conform", "--scenarios", "free_vibration", "--backends", "mujoco",
+    code, _, _ = _run(capsys, "conform", "--scenarios", "driven_torque", "--backends", "mujoco",
                       "--archive", str(archive))
     assert code == 0
     out = work / "conform.json"
     code, _, err = _run(capsys, "convert", str(archive), "-o", str(out))
-    assert code == 0 and "not carried: topic /conformance/free_vibration/mujoco/tf" in err
+    assert code == 0 and "not carried: topic /conformance/driven_torque/mujoco/tf" in err
     assert "not carried: attachment" in err
     exported = work / "exported-conform.json"
-    assert main(["archive", "export", str(archive), "--scenario", "free_vibration",
+    assert main(["archive", "export", str(archive), "--scenario", "driven_torque",
                  "--backend", "mujoco", "-o", str(exported)]) == 0
     assert out.read_bytes() == exported.read_bytes()
     one_run = work / "conform-one-run.mcap"

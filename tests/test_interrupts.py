@@ -237,7 +237,7 @@ def test_ctrl_c_stops_the_in_process_commands(tmp_path, args, output):
                        cwd=tmp_path, check=True, capture_output=True)
         args = [a.replace("example:", "ex/") for a in args]
     proc = _start(args, tmp_path)
-    time.sleep(4.0)  # well inside the engine work (each takes tens of seconds)
+    time.sleep(3.0)  # past the imports (~2 s), well inside the engine work (13 s or more)
     assert proc.poll() is None, "the command finished before it could be interrupted"
     workers = _descendants(proc.pid)
     took, err = _ctrl_c(proc)

@@ -151,6 +151,7 @@ def test_mujoco_trajectory_replayed_in_another_engine(files, same_engine, backen
     assert r.head["angular_velocity_rad_s"]["max"] < 1e-12
 
 
+@pytest.mark.full  # Drake's swing: the fast tier is MuJoCo and DART (docs/testing.md)
 def test_drake_trajectory_replayed_in_mujoco(drake_file, same_engine):
     """Drake's Radau3 swing has no first-order step error: replayed in MuJoCo, the residual is
     Drake's own replay's (the engines' inverse dynamics agree at the same states to 1e-9 N·m),

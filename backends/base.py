@@ -11,6 +11,7 @@ drives. Backends know nothing of golf: the club reaches them as a tree
 
 from __future__ import annotations
 
+import functools
 import importlib
 import os
 import sys
@@ -114,10 +115,17 @@ class EngineBackend:
     capabilities: frozenset[str] = TREE_CAPABILITIES
 
     def version(self) -> str:
-        return metadata.version(self.distribution)
+        return _distribution_version(self.distribution)
 
     def build(self, tree: MultibodyTree, settings: NumericalSettings) -> Any:
         return self.engine(tree, settings)
+
+
+@functools.cache
+def _distribution_version(distribution: str) -> str:
+    """An installed distribution's version, read once per process: reading the metadata costs
+    10 ms, and a fitting report asks 144 times (every swing's cache key names its engine)."""
+    return metadata.version(distribution)
 
 
 def declared_settings(backend: Backend, tree: MultibodyTree) -> NumericalSettings:

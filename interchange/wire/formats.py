@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import importlib
 import importlib.resources
+import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -142,14 +143,37 @@ def detect_wire_version(data: Any, source: str) -> WireFormat:
     return FORMATS[found]
 
 
-def check(data: Any, source: str) -> WireFormat:
-    """Validate parsed JSON against its declared format (schema, then cross-field rules)."""
-    fmt = detect_wire_version(data, source)
+#: Verdicts of :func:`check` by the document's canonical text: a fitting report validates the
+#: same few documents (a club with one parameter changed) 145 times. Bounded; a verdict is a
+#: pure function of the document's content, so a hit changes nothing but the time.
+_CHECKED: dict[str, tuple[Violation, ...]] = {}
+_CHECKED_MAX = 512
+
+
+def _violations(data: Any, fmt: WireFormat) -> tuple[Violation, ...]:
+    try:
+        key = json.dumps(data, sort_keys=True, allow_nan=True)
+    except (TypeError, ValueError):  # not plain JSON data: validate without remembering
+        key = None
+    if key is not None and key in _CHECKED:
+        return _CHECKED[key]
     violations = schema_violations(data, fmt.wire_version)
     if not violations:
         violations = fmt.rules(data)
+    found = tuple(violations)
+    if key is not None:
+        if len(_CHECKED) >= _CHECKED_MAX:
+            _CHECKED.clear()
+        _CHECKED[key] = found
+    return found
+
+
+def check(data: Any, source: str) -> WireFormat:
+    """Validate parsed JSON against its declared format (schema, then cross-field rules)."""
+    fmt = detect_wire_version(data, source)
+    violations = _violations(data, fmt)
     if violations:
-        raise DocumentError(source, violations)
+        raise DocumentError(source, list(violations))
     return fmt
 
 

@@ -2,6 +2,10 @@
 
 import sys
 
-from interchange.cli import main
+try:
+    from interchange.cli import main
+except KeyboardInterrupt:  # Ctrl-C while the engines load: the same one line as later
+    print("interchange: interrupted", file=sys.stderr)
+    sys.exit(130)
 
 sys.exit(main())

@@ -1,10 +1,13 @@
 """Expensive results computed once per test session and shared, keyed by their inputs.
 
 Each function here is memoised for the life of the test process (one pytest session, or one
-xdist worker): the clean conformance runs of a (scenario, backend), which the planted-defect
-tests, the CLI tests and the regression tools' tests all use; the planted-defect rows of the
-matrix; the bundled budgets and scenarios. A result is a pure function of its arguments and of
-the bundled inputs, so sharing it changes nothing but the time a session takes.
+xdist worker, so a result is computed once per worker that asks for it): the clean conformance
+runs of a (scenario, backend), which every planted-defect row uses; the planted-defect rows of
+the matrix, which the matrix test and the documented-margins pin share; the bundled budgets and
+scenarios. (The CLI tests and the regression tools' tests run the commands themselves, on
+small scenario sets, once per module: what they test is the command.) A result is a pure
+function of its arguments and of the bundled inputs, so sharing it changes nothing but the
+time a session takes.
 """
 
 from __future__ import annotations

@@ -12,8 +12,9 @@
 
 The documented table's margins are pinned against the full matrix in
 tests/test_regression_pins.py. Every run goes through the session's cache of mutation rows
-(tests/shared_runs.py), so a row is computed once whatever the selection (``-k``) and
-whichever test asks first.
+(tests/shared_runs.py), so a row is computed once per worker whatever the selection (``-k``)
+and whichever test asks first (the fast tier's expected-scenarios row and the full matrix's
+every-scenario row of a defect in MuJoCo are two rows; they share the clean runs).
 """
 
 from __future__ import annotations
@@ -72,3 +73,18 @@ def test_the_documented_table_lists_every_defect_and_pair():
     for (name, planted), (_, caught) in rows.items():
         assert caught == ("n/a" if DEFECTS[name].fixed_step_only and planted == "opensim"
                           else "yes"), (name, planted)
+
+
+@pytest.mark.full
+@pytest.mark.xdist_group("mutations-main-command")
+@pytest.mark.parametrize("name", ["arm_mass_plus_2pct", "wrist_axis_tilted_1deg"])
+def test_the_main_commands_engines_catch_the_golfer_defects(name):
+    """The README's command compares MuJoCo with Drake, across the classes; the golfer defects
+    show only against another engine, so they are what the swing scenario's 2.5e-6 s step was
+    chosen for: planted in Drake beside a clean MuJoCo they must fail (at 1e-5 s one passed;
+    docs/conformance.md, "The main command's own power")."""
+    require_module("pydrake")
+    require_module("mujoco")
+    result = mutation_row(name, "drake", "mujoco", expected_only=True)
+    _caught(result, name, "drake")
+    assert all("drake" in (v.backend, v.reference) for v in result.all_failing)

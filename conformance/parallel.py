@@ -35,6 +35,7 @@ from typing import Any
 from interchange.conformance.defects import Defect, get_defect
 from interchange.conformance.scenario import Scenario
 from interchange.processes import (
+    PoolOwner,
     default_jobs,
     one_blas_thread,
     sigint_blocked,
@@ -73,7 +74,7 @@ def _run_in_worker(scenario: Scenario, backend: str, segment_poses: bool,
 RunKey = tuple[int, str]
 
 
-class RunPool:
+class RunPool(PoolOwner):
     """Runs of one plan: :meth:`submit` them all, then take them back with :meth:`finished` as
     they finish (with one job: one by one in submission order, each run in this process when
     it is asked for)."""
@@ -196,18 +197,3 @@ class RunPool:
                 del self._pending[key]
         return out
 
-    def close(self, cancel: bool = False) -> None:
-        """Stop the workers: when the runs are all taken, let them exit; ``cancel`` (after an
-        interrupt or an error) kills them at once, whatever they are running."""
-        if self._executor is not None:
-            if cancel:
-                terminate_pool(self._executor)
-            else:
-                self._executor.shutdown(wait=True)
-            self._executor = None
-
-    def __enter__(self) -> RunPool:
-        return self
-
-    def __exit__(self, exc_type, exc, tb) -> None:
-        self.close(cancel=exc_type is not None)

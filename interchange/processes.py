@@ -25,10 +25,10 @@ import signal
 import threading
 from collections.abc import Iterator
 from contextlib import AbstractContextManager
-from typing import Any
+from typing import Any, Self
 
 __all__ = ["sigint_blocked", "sigint_deferred", "worker_hygiene", "terminate_pool",
-           "one_blas_thread", "default_jobs"]
+           "PoolOwner", "one_blas_thread", "default_jobs"]
 
 _PR_SET_PDEATHSIG = 1
 
@@ -113,3 +113,27 @@ def terminate_pool(executor: Any) -> None:
     for process in processes:
         with contextlib.suppress(Exception):
             process.join(timeout=2.0)
+
+
+class PoolOwner:
+    """Owns a worker pool in ``self._executor`` (None once closed): :meth:`close` lets the
+    workers exit, ``close(cancel=True)`` kills them at once, and a ``with`` block that ends in
+    an exception (Ctrl-C included) cancels."""
+
+    _executor: Any = None
+
+    def close(self, cancel: bool = False) -> None:
+        """Stop the workers: let them exit, or (``cancel``, after an interrupt or an error)
+        kill them at once, whatever they are running."""
+        if self._executor is not None:
+            if cancel:
+                terminate_pool(self._executor)
+            else:
+                self._executor.shutdown(wait=True)
+            self._executor = None
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        self.close(cancel=exc_type is not None)

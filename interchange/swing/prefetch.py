@@ -24,9 +24,9 @@ from pathlib import Path
 from typing import Any
 
 from interchange.processes import (
+    PoolOwner,
     one_blas_thread,
     sigint_blocked,
-    terminate_pool,
     worker_hygiene,
 )
 from interchange.swing.cache import SwingCache, swing_key
@@ -70,7 +70,7 @@ def _compute(request: SwingRequest, directory: str) -> None:
     request.compute(SwingCache(directory))
 
 
-class SwingPrefetcher:
+class SwingPrefetcher(PoolOwner):
     """Computes batches of swings into ``cache`` on ``jobs`` worker processes (started on
     first use, kept for the next batch; :meth:`close` stops them)."""
 
@@ -110,16 +110,3 @@ class SwingPrefetcher:
             raise
         return len(missing)
 
-    def close(self, cancel: bool = False) -> None:
-        if self._executor is not None:
-            if cancel:
-                terminate_pool(self._executor)
-            else:
-                self._executor.shutdown(wait=True)
-            self._executor = None
-
-    def __enter__(self) -> SwingPrefetcher:
-        return self
-
-    def __exit__(self, exc_type, exc, tb) -> None:
-        self.close(cancel=exc_type is not None)
